@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test check install-check clean
+.PHONY: demo test docs check install-check clean
 
 # The editable install compiles the C plugin library (dynmodels/plugins) against the pinned mujoco;
 # it is redone when the build files or the C sources change.
@@ -21,6 +21,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# docs/errors.md: the table of bad inputs and their messages, regenerated from tests/test_reliability.py.
+docs: $(STAMP)
+	DYNMODELS_WRITE_DOCS=1 $(BIN)/python -m pytest -q tests/test_reliability.py -k docs_table
 
 check: demo
 

@@ -3,22 +3,36 @@
 ``u`` may be None (zero), a constant vector, an (N, m) array, or a callable ``u(t, x)`` of the book
 state evaluated once at the start of each step. MuJoCo and the scipy reference both hold each sample
 over its step, so they integrate the same signal.
+
+Any positive ``t_final`` works: when it is not a whole number of steps, the last step is shortened so
+that the run ends exactly at ``t0 + t_final``.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
+from . import limits
 from .errors import InputError
 
+# Sample times must resolve a step: t0 + t_final is representable to this fraction of dt.
+TIME_RESOLUTION = 1e-6
 
-def _finite_number(value, field: str, positive: bool = True) -> float:
+
+def finite_number(value, field: str, positive: bool = True) -> float:
+    """A finite float (> 0 unless ``positive`` is False); InputError naming ``field`` otherwise."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(f"{field} must be a number, got {value!r}")
     try:
         v = float(value)
+    except OverflowError:  # an int beyond float64, e.g. 10**400
+        raise InputError(f"{field} must be a finite number{' > 0' if positive else ''}, got an integer "
+                         f"of {len(str(abs(int(value))))} digits (beyond float64)") from None
     except (TypeError, ValueError):
         raise InputError(f"{field} must be a number, got {value!r}") from None
     if not math.isfinite(v) or (positive and v <= 0):
@@ -26,35 +40,57 @@ def _finite_number(value, field: str, positive: bool = True) -> float:
     return v
 
 
+def step_count(t_final: float, dt: float) -> tuple[int, bool]:
+    """(number of steps, whether the last is a shortened one) of a run of t_final in steps of dt."""
+    ratio = t_final / dt
+    if not ratio < 2**52:  # far beyond any memory cap; callers check the size first
+        raise InputError(f"t_final / dt = {ratio:.3g} steps: too many to count in float64")
+    n = round(ratio)
+    if n >= 1 and abs(n * dt - t_final) <= 1e-9 * t_final:
+        return n, False
+    return math.floor(t_final / dt) + 1, True
+
+
 def time_grid(t_final, dt, t0=0.0) -> np.ndarray:
-    """The N+1 sample times t0, t0 + dt, ..., t0 + t_final; t_final must be a whole number of steps."""
-    t_final = _finite_number(t_final, "t_final")
-    dt = _finite_number(dt, "dt")
-    t0 = _finite_number(t0, "t0", positive=False)
-    n = round(t_final / dt)
-    if n < 1 or abs(n * dt - t_final) > 1e-9 * t_final:
-        raise InputError(f"t_final ({t_final!r} s) must be a whole, positive number of steps dt ({dt!r} s); "
-                         f"t_final / dt = {t_final / dt!r}")
+    """The sample times t0, t0 + dt, ..., t0 + t_final; a last step shorter than dt ends the run exactly
+    at t0 + t_final when t_final is not a whole number of steps."""
+    t_final = finite_number(t_final, "t_final")
+    dt = finite_number(dt, "dt")
+    t0 = finite_number(t0, "t0", positive=False)
+    if np.spacing(abs(t0) + t_final) > TIME_RESOLUTION * dt:
+        raise InputError(f"t0 ({t0!r} s) and t_final ({t_final!r} s) are too large for steps of dt = {dt!r} s: "
+                         f"float64 sample times there are {np.spacing(abs(t0) + t_final):.3g} s apart, more than "
+                         f"{TIME_RESOLUTION:g} of a step; start nearer t0 = 0")
+    limits.check_size("samples", t_final / dt, 8, "shorten t_final or raise dt")
+    n, short = step_count(t_final, dt)
+    if short:
+        return np.append(t0 + dt * np.arange(n), t0 + t_final)
     return t0 + dt * np.arange(n + 1)
 
 
-def state_vector(x, states: tuple[str, ...], field: str = "x0") -> np.ndarray:
-    """A finite float vector of the book state's length."""
+def _float_array(value, field: str, expected: str) -> np.ndarray:
     try:
-        arr = np.array(x, dtype=float)
+        return np.array(value, dtype=float)
+    except OverflowError:
+        raise InputError(f"{field} must be {expected}; an entry is an integer beyond float64") from None
     except (TypeError, ValueError):
-        raise InputError(f"{field} must be a vector of {len(states)} numbers {states}, got {x!r}") from None
-    if arr.shape != (len(states),):
-        raise InputError(f"{field} must have shape ({len(states)},) for the states {states}, "
+        raise InputError(f"{field} must be {expected}, got {value!r}") from None
+
+
+def state_vector(x, names: tuple[str, ...], field: str = "x0", kind: str = "states") -> np.ndarray:
+    """A finite float vector with one entry for each of ``names`` (the plant's states or inputs)."""
+    arr = _float_array(x, field, f"a vector of {len(names)} numbers for the {kind} {names}")
+    if arr.shape != (len(names),):
+        raise InputError(f"{field} must have shape ({len(names)},) for the {kind} {names}, "
                          f"got shape {arr.shape}")
     bad = ~np.isfinite(arr)
     if bad.any():
-        raise InputError(f"{field} must be finite; {states[int(np.argmax(bad))]} = {float(arr[bad][0])!r}")
+        raise InputError(f"{field} must be finite; {names[int(np.argmax(bad))]} = {float(arr[bad][0])!r}")
     return arr
 
 
 def _input_values(value, shape: tuple[int, ...], names: tuple[str, ...], field: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = _float_array(value, field, f"numbers of shape {shape} for the inputs {names}")
     if arr.shape != shape:
         raise InputError(f"{field} must have shape {shape} for the inputs {names}, got shape {arr.shape}")
     bad = ~np.isfinite(arr)
@@ -63,6 +99,18 @@ def _input_values(value, shape: tuple[int, ...], names: tuple[str, ...], field: 
         raise InputError(f"{field} must be finite; input {names[idx[-1]]!r} is {float(arr[tuple(idx)])!r}"
                          + (f" at step {idx[0]}" if arr.ndim == 2 else ""))
     return arr
+
+
+def _check_feedback(u) -> None:
+    """A feedback callable must accept (t, x): say so at once instead of failing inside the run."""
+    try:
+        inspect.signature(u).bind(0.0, np.zeros(1))
+    except TypeError as err:
+        name = getattr(u, "__qualname__", type(u).__name__)
+        raise InputError(f"u must be a callable u(t, x) of the time and the book state; {name} cannot be "
+                         f"called with two arguments ({err})") from None
+    except ValueError:  # no signature to read (some builtins): the call itself will tell
+        pass
 
 
 @dataclass
@@ -74,17 +122,17 @@ class HeldInput:
     feedback: Callable | None = None
 
     @classmethod
-    def build(cls, u, n_steps: int, names: tuple[str, ...]) -> "HeldInput":
+    def build(cls, u, n_steps: int, names: tuple[str, ...], plant: str = "the plant") -> "HeldInput":
         m = len(names)
+        if m == 0 and u is not None and not (np.ndim(u) >= 1 and np.size(u) == 0 and not callable(u)):
+            raise InputError(f"{plant} has no inputs; u must be None, got {u!r}"[:300])
         if callable(u):
+            _check_feedback(u)
             return cls(names, feedback=u)
         if u is None:
             return cls(names, array=np.zeros((n_steps, m)))
-        try:
-            arr = np.asarray(u, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"u must be None, a constant vector of {m}, an ({n_steps}, {m}) array or a "
-                             f"callable u(t, x); got {u!r}") from None
+        arr = _float_array(u, "u", f"None, a constant vector of {m}, a ({n_steps}, {m}) array or a "
+                                   f"callable u(t, x)")
         if m == 1 and arr.ndim == 1 and arr.shape[0] == n_steps and n_steps != 1:
             arr = arr[:, None]  # a plain sequence for a single-input plant
         if arr.ndim <= 1:
@@ -100,11 +148,19 @@ class HeldInput:
         value = self.feedback(t, x.copy())
         return _input_values(value, (len(self.names),), self.names, f"u(t, x) at t = {t:.6g} s")
 
+    def first(self) -> np.ndarray:
+        """The input of the first step where it is known before the run (zero for feedback)."""
+        return self.array[0] if self.array is not None and len(self.array) else np.zeros(len(self.names))
+
 
 def prepare(plant, x0, t_final, u, dt, t0):
-    """Checked arguments shared by MuJoCo runs and the reference: x0, the time grid, dt and the held input."""
+    """Checked arguments shared by MuJoCo runs and the reference: x0, the time grid, dt and the held input.
+
+    The run's size is checked against dynmodels.limits before any array is made."""
     x0 = plant.x0 if x0 is None else state_vector(x0, plant.states)
     plant.check_state(x0)
-    dt = plant.dt if dt is None else _finite_number(dt, "dt")
-    t = time_grid(plant.t_final if t_final is None else t_final, dt, t0)
-    return x0, t, dt, HeldInput.build(u, len(t) - 1, plant.inputs)
+    dt = plant.dt if dt is None else finite_number(dt, "dt")
+    t_final = finite_number(plant.t_final if t_final is None else t_final, "t_final")
+    limits.check_size("steps", t_final / dt, plant.bytes_per_step(), "shorten t_final or raise dt")
+    t = time_grid(t_final, dt, t0)
+    return x0, t, dt, HeldInput.build(u, len(t) - 1, plant.inputs, plant.name)

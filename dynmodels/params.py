@@ -33,8 +33,15 @@ class Param:
 
     def check(self, value, plant: str) -> float:
         ok, expected = _RANGES[self.range]
+        if isinstance(value, bool):
+            raise ParameterError(f"{plant}: parameter {self.name!r} must be {expected} [{self.unit}], "
+                                 f"got {value!r}")
         try:
             v = float(value)
+        except OverflowError:  # an int beyond float64, e.g. 10**400
+            raise ParameterError(f"{plant}: parameter {self.name!r} ({self.doc}) must be {expected} "
+                                 f"[{self.unit}], got an integer of {len(str(abs(int(value))))} digits "
+                                 f"(beyond float64)") from None
         except (TypeError, ValueError):
             raise ParameterError(f"{plant}: parameter {self.name!r} must be {expected} [{self.unit}], "
                                  f"got {value!r}") from None
@@ -57,8 +64,11 @@ def resolve(plant: str, spec: tuple[Param, ...], presets: Mapping[str, Mapping[s
     by_name = {p.name: p for p in spec}
     values = {p.name: p.default for p in spec}
     if preset is not None:
+        known = ", ".join(sorted(presets)) or "none"
+        if not isinstance(preset, str):
+            raise ParameterError(f"{plant}: preset must be a preset's name or None, got {preset!r}; "
+                                 f"presets: {known}")
         if preset not in presets:
-            known = ", ".join(sorted(presets)) or "none"
             raise ParameterError(f"{plant}: unknown preset {preset!r}{closest(preset, presets)}; "
                                  f"presets: {known}")
         values.update(presets[preset])

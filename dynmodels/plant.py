@@ -11,11 +11,12 @@ from __future__ import annotations
 import copy
 from typing import ClassVar, Mapping
 
+import mujoco
 import numpy as np
 
 from . import plugins, sim
 from . import reference as _reference
-from .errors import InputError
+from .errors import InputError, ParameterError, SimulationError
 from .inputs import state_vector, time_grid
 from .params import Param, resolve
 from .trajectory import Trajectory
@@ -23,11 +24,14 @@ from .trajectory import Trajectory
 # A point mass in the book is a sphere of this radius in MuJoCo: its own inertia 2/5 m rho^2 changes
 # the dynamics by about (rho / arm)^2 relative, below 1e-12 for arms longer than 1 mm.
 POINT_MASS_RADIUS = 1e-6
+# MuJoCo refuses a moving body whose inertia is below mjMINVAL (1e-15); a light point mass (a 2 g bob:
+# 8e-16) gets this floor instead, 10x above it: for 2 g on a 2 m arm it changes the dynamics by 1.3e-12.
+INERTIA_FLOOR = 10 * mujoco.mjMINVAL
 
 
 def point_inertia(mass: float) -> list[float]:
-    """Principal inertia of a book point mass (see ``POINT_MASS_RADIUS``)."""
-    i = 0.4 * mass * POINT_MASS_RADIUS**2
+    """Principal inertia of a book point mass (see ``POINT_MASS_RADIUS`` and ``INERTIA_FLOOR``)."""
+    i = max(0.4 * mass * POINT_MASS_RADIUS**2, INERTIA_FLOOR)
     return [i, i, i]
 
 
@@ -67,6 +71,11 @@ class Plant:
         self.preset = preset
         self.params: Mapping[str, float] = resolve(self.name, self.parameters, self.presets, preset, params)
 
+    def __reduce__(self):
+        # Rebuilt from name, preset and parameters (the compiled model and spec do not pickle): a copy
+        # simulates bit for bit like the original, in this process or another one.
+        return _rebuild, (type(self), self.preset, dict(self.params))
+
     def __repr__(self):
         changed = {k: v for k, v in self.params.items()
                    if v != next(p.default for p in self.parameters if p.name == k)}
@@ -98,6 +107,16 @@ class Plant:
 
     def check_state(self, x: np.ndarray) -> None:
         """Raise InputError for an initial state outside the model's domain (a negative population)."""
+
+    def bound_violation(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> tuple[int, str] | None:
+        """The first sample k of a finished run that breaks a bound the physics guarantees, and why
+        (the stepper's currents cannot exceed what the voltages drive): None when the run keeps them.
+        A plant that can state such a bound overrides this; the run then raises SimulationError."""
+        return None
+
+    def bytes_per_step(self) -> int:
+        """The memory one step of a run takes (states, held inputs, their copies), for dynmodels.limits."""
+        return 8 * (3 * len(self.states) + 2 * len(self.inputs)) + 16
 
     def energy(self, x: np.ndarray) -> float:
         """Total energy K + U, for plants where the book gives or implies one."""
@@ -144,7 +163,9 @@ class Plant:
     # --- linear models ----------------------------------------------------------------------------
     def _operating_point(self, x, u):
         x = state_vector(x, self.states, "x")
-        u = np.zeros(len(self.inputs)) if u is None else state_vector(u, self.inputs, "u")
+        if u is not None and not self.inputs and np.size(u):
+            raise InputError(f"{self.name} has no inputs; u must be None, got {u!r}")
+        u = np.zeros(len(self.inputs)) if u is None else state_vector(u, self.inputs, "u", kind="inputs")
         return x, u
 
     def linearize(self, x, u=None, source: str = "book") -> tuple[np.ndarray, np.ndarray]:
@@ -181,6 +202,8 @@ class Plant:
             raise InputError(f"{self.name} has no inputs, and python-control's StateSpace needs one; "
                              f"linearize(x) gives its A")
         A, B = self.linearize(x, u, source)
+        if isinstance(outputs, str):  # one name, not its letters
+            outputs = (outputs,)
         outputs = tuple(outputs or self.outputs or self.states)
         for name in outputs:
             if name not in self.states:
@@ -216,9 +239,41 @@ class MujocoPlant(Plant):
         super().__init__(preset, **params)
         if self.uses_plugins:
             plugins.load()
-        self.spec = sim.load_spec(self.mjcf or f"{self.name}.xml")
-        self.edit_spec(self.spec)
-        self.model = self.spec.compile()
+        self._stable_steps: dict = {}  # (dt, integrator, x0, u0) already found stable (dynmodels.sim)
+        try:
+            self.spec, self.model = self._compile(self.params)
+        except ValueError as err:
+            raise self._compile_error(err) from None
+
+    def _compile(self, params):
+        """(MjSpec, MjModel) of the MJCF file edited for ``params``; MuJoCo's ValueError if it refuses."""
+        saved, self.params = self.params, params
+        try:
+            spec = sim.load_spec(self.mjcf or f"{self.name}.xml")
+            self.edit_spec(spec)
+            return spec, spec.compile()
+        finally:
+            self.params = saved
+
+    def _compile_error(self, err: ValueError) -> ParameterError:
+        """MuJoCo's compile error in terms of the parameters: the changed ones whose default value alone
+        makes the model compile are named (MuJoCo's own message names an MJCF element, not a parameter)."""
+        defaults = {p.name: p.default for p in self.parameters}
+        if self.preset is not None:
+            defaults.update(self.presets[self.preset])
+        culprits = []
+        for name, value in self.params.items():
+            if value != defaults[name]:
+                try:
+                    self._compile({**self.params, name: defaults[name]})
+                    culprits.append(name)
+                except ValueError:
+                    pass
+        docs = {p.name: f"{p.name} = {self.params[p.name]!r} {p.unit} ({p.doc})" for p in self.parameters}
+        which = ("parameter " + ", ".join(docs[c] for c in culprits) if culprits else
+                 "these parameters: " + ", ".join(docs[n] for n, v in self.params.items() if v != defaults[n]))
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        return ParameterError(f"{self.name}: MuJoCo cannot build the model with {which}: {first}")
 
     @property
     def xml(self) -> str:
@@ -275,6 +330,21 @@ class MujocoPlant(Plant):
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
         return sim.simulate(self, x0, t_final, u, dt, t0, integrator)
 
+    def bytes_per_step(self) -> int:
+        return super().bytes_per_step() + 8 * mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+
+    def stable_step(self, x0=None, u=None, integrator=None) -> float:
+        """The largest stable step of ``integrator`` (default: the model's) at the book state x0 with the
+        constant input u held, from the linearization there (see dynmodels.stability); inf if none
+        up to 1e6 model steps is unstable. ``simulate`` refuses a longer first step."""
+        x0, u0 = self._operating_point(self.x0 if x0 is None else x0, u)
+        self.check_state(x0)
+        limit = sim.step_limit(self, self.model_for(None, integrator), x0, u0)
+        if not limit.finite:
+            raise SimulationError(f"{self.name}: MuJoCo's derivatives at x0 are not finite; no step is stable",
+                                  0.0, x0)
+        return limit.largest_stable_step(self.dt)
+
     def _mujoco_rhs(self, x, u):
         return sim.mujoco_rhs(self, x, u)
 
@@ -285,10 +355,14 @@ class OdePlant(Plant):
     (``exact_step``), else the tight DOP853 reference.
 
     ``solver`` is the simulation's scipy method and tolerances; ``coordinates(x0)`` may return (to,
-    back, rhs) to integrate in other coordinates (log x keeps populations positive).
+    back, rhs) to integrate in other coordinates (log x keeps populations positive). ``state_limit``
+    bounds |x| in every run (see dynmodels.reference): beyond it the run raises SimulationError.
     """
 
     solver: ClassVar[dict] = {"method": "LSODA", "rtol": 1e-10, "atol": 1e-12}
+    # Products of states (the populations' x_i x_j) overflow float64 near 1e154; a plant whose f is
+    # linear may allow more.
+    state_limit: ClassVar[float] = 1e150
 
     def coordinates(self, x0: np.ndarray):
         return None
@@ -300,6 +374,12 @@ class OdePlant(Plant):
     @property
     def has_closed_form(self) -> bool:
         return type(self).exact_step is not OdePlant.exact_step
+
+    def check_run(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The states x of a finished run (simulate or reference) against a domain the physics keeps:
+        a plant may return them with rounding noise moved back onto the boundary, or raise
+        SimulationError where the model leaves the domain (the two tanks' levels >= 0). Default: x."""
+        return x
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
         if integrator is not None:
@@ -313,3 +393,7 @@ class OdePlant(Plant):
         if self.has_closed_form and model == "book":
             return _reference.stepwise(self, x0, t_final, u, dt, t0)
         return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=self.rhs(model))
+
+
+def _rebuild(cls, preset, params):
+    return cls(preset, **params)

@@ -6,14 +6,16 @@ Python; a callable input is feedback and is evaluated once per step in a Python 
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
+from . import stability
 from .errors import InputError, SimulationError
-from .inputs import prepare
+from .inputs import prepare, step_count
 from .trajectory import Trajectory
 
 _INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -64,29 +66,92 @@ def _warning(data) -> str | None:
 
 
 def _fail(plant, what: str, t: float, x: np.ndarray, dt: float):
-    states = ", ".join(f"{n}={v:.6g}" for n, v in zip(plant.states, x))
     raise SimulationError(f"{plant.name}: MuJoCo {what} in the step starting at t = {t:.6g} s "
-                          f"(state {states}); the run is unstable at dt = {dt:g} s: reduce dt or check "
+                          f"(state {_state_text(plant, x)}); the run is unstable at dt = {dt:g} s: reduce dt or check "
                           f"the parameters", t, x)
 
 
+def step_limit(plant, m, x0, u0) -> stability.StepLimit:
+    """The stability of ``m``'s integrator at the book state x0 with input u0 (see dynmodels.stability)."""
+    return stability.StepLimit(m, *plant.to_mujoco(x0), u0)
+
+
+# After a run the step is checked again at this many samples along it: a nonlinear plant's modes change
+# with its state (the cart-pole's friction mode exists only while the cart sticks).
+RECHECKS = 8
+
+
+def check_step(plant, m, x, u, t, before: bool = True) -> None:
+    """Refuse a step beyond the integrator's stability limit at the book state x with input u: such a
+    run returns numbers that are not the physics (growing or ringing) long before MuJoCo warns."""
+    key = (m.opt.timestep, int(m.opt.integrator), x.tobytes(), np.asarray(u, float).tobytes())
+    if key in plant._stable_steps:
+        return
+    limit = step_limit(plant, m, x, u)
+    dt = float(m.opt.timestep)
+    where = "at x0" if before else f"at t = {t:.6g} s of the run ({_state_text(plant, x)})"
+    if not limit.finite:
+        raise SimulationError(f"{plant.name}: MuJoCo's derivatives {where} are not finite (the state or the "
+                              f"parameters overflow the dynamics); check x0, u and the parameters", float(t), x)
+    if not limit.stable(dt):
+        h = limit.largest_stable_step(dt)
+        name = _integrator_name(m)
+        others = [k for k, v in _INTEGRATORS.items() if v != m.opt.integrator
+                  and step_limit(plant, plant.model_for(dt, k), x, u).stable(dt)]
+        raise SimulationError(
+            f"{plant.name}: dt = {dt:g} s is beyond the {name.upper()} integrator's stability limit {where}: "
+            f"the largest stable step there is {h:.4g} s. The fastest mode is {limit.fastest.describe()}; at "
+            f"dt a mode that should not grow grows by {1 + limit.amplification(dt):.4g}x per step. Use "
+            f"dt <= {h:.4g} s" + (f" or the integrator {' or '.join(map(repr, others))}" if others else ""),
+            float(t), x)
+    if len(plant._stable_steps) > 256:
+        plant._stable_steps.clear()
+    plant._stable_steps[key] = True
+
+
+def _recheck(plant, m, t, x, u) -> None:
+    """The step check at RECHECKS samples along a finished run (see check_step)."""
+    n = len(u)
+    for k in sorted(set(np.linspace(0, n - 1, RECHECKS + 1).astype(int).tolist()) - {0}):
+        check_step(plant, m, x[k], u[k], t[k], before=False)
+
+
+def _state_text(plant, x) -> str:
+    return ", ".join(f"{n}={v:.6g}" for n, v in zip(plant.states, x))
+
+
 def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
+    t_final = plant.t_final if t_final is None else t_final
     x0, t, dt, held = prepare(plant, x0, t_final, u, dt, t0)
+    _, short = step_count(float(t_final), dt)
     m = plant.model_for(None if dt == plant.dt else dt, integrator)
+    check_step(plant, m, x0, held.first(), t[0])
+    models = [m] * (len(t) - 1)
+    if short:  # the last step ends the run exactly at t0 + t_final
+        models[-1] = copy.copy(m)
+        models[-1].opt.timestep = t[-1] - t[-2]
     d = mujoco.MjData(m)
     d.time = t[0]
     n_steps = len(t) - 1
     if held.array is not None:
         _set_state(plant, d, x0, held.array[0])
-        s0 = np.empty(mujoco.mj_stateSize(m, _STATE))
-        mujoco.mj_getState(m, d, s0, _STATE)
-        states, _ = rollout.rollout(m, d, s0[None], held.array[None], nstep=n_steps)
-        qpos, qvel, act = _split(m, np.vstack([s0, states[0]]))
+        rows = np.empty((len(t), mujoco.mj_stateSize(m, _STATE)))
+        mujoco.mj_getState(m, d, rows[0], _STATE)
+        n_full = n_steps - short
+        if n_full:
+            states, _ = rollout.rollout(m, d, rows[:1], held.array[None, :n_full], nstep=n_full)
+            rows[1:n_full + 1] = states[0]
+        if short:
+            mujoco.mj_setState(m, d, rows[-2], _STATE)
+            d.ctrl[:] = held.array[-1]
+            mujoco.mj_step(models[-1], d)
+            mujoco.mj_getState(m, d, rows[-1], _STATE)
+        qpos, qvel, act = _split(m, rows)
         x = plant.from_mujoco(qpos, qvel, act)
+        x[0] = x0  # from_mujoco(to_mujoco(x0)) may differ from x0 in the last bit: x(t0) is x0 itself
         if _warning(d) or not np.isfinite(x).all():
-            _replay(plant, m, x0, t, dt, held)  # find the failing step and raise with its time and state
+            _replay(plant, models, x0, t, held)  # find the failing step and raise with its time and state
         u_held = held.array
-        signals = plant.signals(qpos, qvel, act)
     else:
         x = np.empty((len(t), len(plant.states)))
         u_held = np.empty((n_steps, len(plant.inputs)))
@@ -95,15 +160,26 @@ def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
         _set_state(plant, d, x0, np.zeros(m.nu))
         mujoco.mj_getState(m, d, rows[0], _STATE)
         for k in range(n_steps):
-            u_held[k], x[k + 1] = step(plant, m, d, held, k, t, x[k], dt)
+            u_held[k], x[k + 1] = step(plant, models[k], d, held, k, t, x[k])
             mujoco.mj_getState(m, d, rows[k + 1], _STATE)
-        signals = plant.signals(*_split(m, rows))
+        qpos, qvel, act = _split(m, rows)
+    _recheck(plant, m, t, x, u_held)
+    _check_bounds(plant, t, x, u_held)
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "mujoco",
                       {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(plant.params),
-                       "preset": plant.preset}, signals)
+                       "preset": plant.preset}, plant.signals(qpos, qvel, act))
 
 
-def step(plant, m, d, held, k, t, x, dt):
+def _check_bounds(plant, t, x, u):
+    """The plant's own run-time bounds (the stepper's currents): a violation is numerical garbage."""
+    found = plant.bound_violation(t, x, u)
+    if found is not None:
+        k, why = found
+        raise SimulationError(f"{plant.name}: the run left what the physics allows at t = {t[k]:.6g} s: {why}; "
+                              f"the step dt = {t[1] - t[0]:g} s is too coarse for this run", float(t[k]), x[k])
+
+
+def step(plant, m, d, held, k, t, x, dt=None):  # dt: unused, the step is m's timestep
     """One held-input step k from book state x: (u_k, the next book state); a MuJoCo warning or a
     non-finite state raises SimulationError with the step's time and starting state."""
     u = held.at(k, t[k], x)
@@ -111,17 +187,17 @@ def step(plant, m, d, held, k, t, x, dt):
     mujoco.mj_step(m, d)
     x_next = plant.from_mujoco(d.qpos, d.qvel, d.act)
     if _warning(d) or not np.isfinite(x_next).all():
-        _fail(plant, _warning(d) or "non-finite state", t[k], x, dt)
+        _fail(plant, _warning(d) or "non-finite state", t[k], x, m.opt.timestep)
     return u, x_next
 
 
-def _replay(plant, m, x0, t, dt, held):
-    d = mujoco.MjData(m)
+def _replay(plant, models, x0, t, held):
+    d = mujoco.MjData(models[0])
     d.time = t[0]
     _set_state(plant, d, x0, held.array[0])
     x = x0
     for k in range(len(t) - 1):
-        _, x = step(plant, m, d, held, k, t, x, dt)
+        _, x = step(plant, models[k], d, held, k, t, x)
     raise SimulationError(f"{plant.name}: rollout reported a warning that a step-by-step replay did not "
                           f"reproduce", t[0], x0)
 

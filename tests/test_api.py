@@ -118,7 +118,6 @@ def test_masses_lengths_and_inertias_must_be_positive():
     (dict(t_final=math.inf), r"t_final"),
     (dict(dt=0.0), r"dt must be a finite number > 0"),
     (dict(dt=-0.01), r"dt"),
-    (dict(t_final=1.005, dt=0.01), r"whole, positive number of steps"),
     (dict(u=[1.0, 2.0]), r"u .*shape"),
     (dict(u=np.zeros((7, 1))), r"u \(array\) must have shape \(100, 1\)"),
     (dict(u=np.full((100, 1), math.inf)), r"u \(array\) must be finite; input 'u' is inf at step 0"),
@@ -159,10 +158,15 @@ def test_feedback_sees_the_book_state():
     np.testing.assert_allclose(seen[0][1], [0.01, 0.2, -0.003, 0.1], rtol=0, atol=1e-15)
 
 
-def test_mujoco_instability_raises_with_time_and_state():
+def test_mujoco_instability_raises_with_time_and_state(monkeypatch):
     p = dynmodels.load("quarter_car")
+    # wheel hop w*dt = 4 > RK4's 2.8 limit: refused before the run (tests/test_stability.py) ...
+    with pytest.raises(SimulationError, match=r"largest stable step there is 0.03556 s"):
+        p.simulate(x0=[0.01, 0, 0, 0], t_final=20.0, dt=0.05)
+    # ... and without that check, MuJoCo's own warning stops the run with the failing step
+    monkeypatch.setattr(dynmodels.sim, "check_step", lambda *a, **k: None)
     with pytest.raises(SimulationError, match=r"MuJoCo mjWARN_BAD\w+ .* at t = [\d.]+ s \(state z_s_minus_z_u=") as err:
-        p.simulate(x0=[0.01, 0, 0, 0], t_final=20.0, dt=0.05)  # wheel hop w*dt = 4 > RK4's 2.8 limit
+        p.simulate(x0=[0.01, 0, 0, 0], t_final=20.0, dt=0.05)
     assert 0 < err.value.time < 20 and err.value.state.shape == (4,)
     with pytest.raises(SimulationError, match=r"at t = [\d.]+ s"):  # the feedback path checks too
         p.simulate(x0=[0.01, 0, 0, 0], t_final=20.0, dt=0.05, u=lambda t, x: [0.0, 0.0])

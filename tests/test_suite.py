@@ -1,5 +1,7 @@
 """The dm_control layer: every MJCF through dm_control, every task a conforming, seeded dm_env."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,176 @@ def test_unknown_domain_and_task():
         suite.load("pendulm", "swingup")
     with pytest.raises(dynmodels.UnknownPlantError, match="did you mean 'swingup'"):
         suite.load("pendulum", "swing_up")
+
+
+# --- refusals: every bad argument is a DynmodelsError naming the field, the task and what is valid ------
+
+def test_unknown_domain_names_the_closest_and_every_domain():
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"no dm_control domain 'cartpol' \(did you mean "
+                                                           r"'cartpole'\?\); domains: cartpole, governor"):
+        suite.load("cartpol", "balance")
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"logistic is integrated by scipy.*; domains: "):
+        suite.load("logistic", "balance")
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"no dm_control domain 3; domains: cartpole"):
+        suite.load(3, "balance")
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"no task 'balanse' for cartpole \(did you mean "
+                                                           r"'balance'.*\); tasks: balance, swingup"):
+        suite.load("cartpole", "balanse")
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"no task None for cartpole; tasks: balance, swingup"):
+        suite.load("cartpole", None)
+    assert issubclass(dynmodels.UnknownPlantError, dynmodels.DynmodelsError)
+
+
+@pytest.fixture
+def no_plant_is_loaded(monkeypatch):
+    """Argument checks come first: loading a plant (compiling its model) fails the test."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a plant was loaded before the arguments were checked")
+    monkeypatch.setattr(dynmodels, "load", refuse)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"seed": 0}, r"pendulum swingup: unknown task_kwargs key 'seed'; valid: time_limit, random, preset, params$"),
+    ({"randm": 0}, r"unknown task_kwargs key 'randm' \(did you mean 'random'.*\); valid: time_limit, random"),
+    ({"environment_kwargs": {}}, r"unknown task_kwargs key 'environment_kwargs' \(give it as environment_kwargs\)"),
+    ([("random", 0)], r"task_kwargs must be None or a dict with keys from time_limit, random, preset, params"),
+])
+def test_unknown_task_kwargs_list_the_valid_ones(kwargs, message, no_plant_is_loaded):
+    with pytest.raises(dynmodels.InputError, match=message):
+        suite.load("pendulum", "swingup", task_kwargs=kwargs)
+
+
+RANDOM_EXPECTED = (r"pendulum swingup: random must be None, an integer seed in \[0, 2\*\*32 - 1\], a "
+                   r"numpy.random.RandomState or a numpy.random.Generator; got ")
+
+
+@pytest.mark.parametrize("random, shown", [(1.5, r"1\.5 \(float\)"), (np.float64(2.0), r".*2\.0.*\(float64\)"),
+                                           ("3", r"'3' \(str\)"), (True, r"True \(bool\)"),
+                                           (np.bool_(False), r".*False.* \(bool\)"), (-1, r"-1 \(int\)"),
+                                           (2**32, r"4294967296 \(int\)"), ([1, 2], r"\[1, 2\] \(list\)")])
+def test_random_that_is_not_a_seed_or_a_generator_is_refused(random, shown, no_plant_is_loaded):
+    with pytest.raises(dynmodels.InputError, match=RANDOM_EXPECTED + shown):
+        suite.load("pendulum", "swingup", task_kwargs={"random": random})
+
+
+def _first_observation(random):
+    return suite.load("pendulum", "swingup", task_kwargs={"random": random}).reset().observation["orientation"]
+
+
+def test_random_takes_what_dm_control_takes_and_a_generator():
+    # dm_control's Task: None, an integer seed or a RandomState; here also a numpy Generator
+    seeded = _first_observation(7)
+    np.testing.assert_array_equal(_first_observation(np.int64(7)), seeded)
+    np.testing.assert_array_equal(_first_observation(np.random.RandomState(7)), seeded)
+    np.testing.assert_array_equal(_first_observation(np.random.default_rng(7)),
+                                  _first_observation(np.random.default_rng(7)))
+    _first_observation(None)
+    _first_observation(2**32 - 1)
+
+
+@pytest.mark.parametrize("value, shown", [(0, "0.0"), (-1.0, "-1.0"), (float("-inf"), "-inf"),
+                                          (float("nan"), "nan"), ("10", "'10'"), (True, "True"), (None, "None")])
+def test_time_limit_must_be_a_number_above_0(value, shown, no_plant_is_loaded):
+    expected = r"must be a number of seconds > 0 \(inf: no limit\), got "
+    with pytest.raises(dynmodels.InputError, match=rf"cartpole balance: time_limit {expected}{shown}$"):
+        suite.load("cartpole", "balance", task_kwargs={"time_limit": value})
+    with pytest.raises(dynmodels.InputError,
+                       match=rf"cartpole balance: environment_kwargs\['time_limit'\] {expected}{shown}$"):
+        suite.load("cartpole", "balance", environment_kwargs={"time_limit": value})
+
+
+def test_time_limit_inf_is_no_limit():
+    env = suite.load("cartpole", "balance", task_kwargs={"time_limit": float("inf"), "random": 0})
+    assert env.reset().first() and not env.step([0.0]).last()
+
+
+def test_time_limit_in_both_places_is_refused(no_plant_is_loaded):
+    with pytest.raises(dynmodels.InputError, match=r"time_limit given twice, as a task argument \(5\) and in "
+                                                   r"environment_kwargs \(6\.0\); give one"):
+        suite.load("cartpole", "balance", task_kwargs={"time_limit": 5}, environment_kwargs={"time_limit": 6})
+
+
+def test_time_limit_sets_the_episode_length():
+    for env in (suite.load("cartpole", "balance", task_kwargs={"time_limit": 0.05, "random": 0}),
+                suite.load("cartpole", "balance", environment_kwargs={"time_limit": 0.05})):
+        env.reset()
+        steps = [env.step([0.0]) for _ in range(5)]
+        assert [s.last() for s in steps] == [False] * 4 + [True]
+
+
+ENV_KEYS = "time_limit, control_timestep, n_sub_steps, flat_observation, legacy_step"
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"flat_obs": True}, rf"unknown environment_kwargs key 'flat_obs' \(did you mean 'flat_observation'\?\); "
+                         rf"valid: {ENV_KEYS}$"),
+    ({"physics": None}, rf"unknown environment_kwargs key 'physics'; valid: {ENV_KEYS}$"),
+    ([1], rf"environment_kwargs must be None or a dict with keys from {ENV_KEYS}; got \[1\]"),
+    ({"control_timestep": 0}, r"environment_kwargs\['control_timestep'\] must be a finite number of seconds "
+                              r"> 0, got 0.0$"),
+    ({"n_sub_steps": 0}, r"environment_kwargs\['n_sub_steps'\] must be a whole number >= 1 .*got 0"),
+    ({"n_sub_steps": 2.0}, r"environment_kwargs\['n_sub_steps'\] must be a whole number >= 1 .*got 2\.0"),
+    ({"n_sub_steps": 2, "control_timestep": 0.02},
+     r"environment_kwargs may give control_timestep or n_sub_steps, not both \(got 0.02 and 2\)"),
+    ({"flat_observation": "yes"}, r"environment_kwargs\['flat_observation'\] must be True or False, got 'yes'"),
+])
+def test_bad_environment_kwargs_are_refused(kwargs, message, no_plant_is_loaded):
+    with pytest.raises(dynmodels.InputError, match=r"pendulum swingup: " + message):
+        suite.load("pendulum", "swingup", environment_kwargs=kwargs)
+
+
+def test_control_timestep_must_be_a_whole_number_of_plant_steps():
+    with pytest.raises(dynmodels.InputError, match=r"pendulum swingup: control_timestep must be a whole multiple "
+                                                   r">= 1 of the plant's step 0.01 s, got 0.013 \(1.3 steps\)"):
+        suite.load("pendulum", "swingup", environment_kwargs={"control_timestep": 0.013})
+    env = suite.load("cartpole", "balance", environment_kwargs={"n_sub_steps": 5})
+    assert env.control_timestep() == pytest.approx(5 * env.physics.timestep())
+
+
+def test_preset_and_params_of_the_wrong_type_are_refused(no_plant_is_loaded):
+    with pytest.raises(dynmodels.ParameterError,
+                       match=r"cartpole balance: preset must be None or one of frictionless, got \['x'\]"):
+        suite.load("cartpole", "balance", task_kwargs={"preset": ["x"]})
+    with pytest.raises(dynmodels.ParameterError, match=r"pendulum swingup: params must be None or a dict of "
+                                                       r"parameter names to values \(parameters: M, l, g\)"):
+        suite.load("pendulum", "swingup", task_kwargs={"params": [("l", 1.0)]})
+
+
+def test_a_task_constructor_called_directly_checks_its_arguments_too(no_plant_is_loaded):
+    position = suite.DOMAINS["stepper"].SUITE["position"]
+    with pytest.raises(dynmodels.InputError, match=r"stepper position: unknown task_kwargs key 'seed'"):
+        position(seed=0)
+    with pytest.raises(dynmodels.InputError, match=r"stepper position: time_limit must be a finite number"):
+        position(-1.0)
+    with pytest.raises(dynmodels.InputError, match=r"stepper position: random must be None"):
+        position(random=0.5)
+    with pytest.raises(dynmodels.InputError, match=r"stepper position: too many positional arguments"):
+        position(1.0, 0, None, None, None, None)
+
+
+def _bad_actions(n):
+    return [(np.zeros(n + 1), rf"must have shape \({n},\) .*got shape \({n + 1},\)"),
+            (np.zeros((1, n)), rf"must have shape \({n},\) .*got shape \(1, {n}\)"),
+            (0.0, rf"must have shape \({n},\) .*got shape \(\)"),
+            (np.full(n, np.nan), r"must be finite .*= nan"),
+            (np.r_[np.zeros(n - 1), np.inf], r"must be finite .*= inf"),
+            ("a", rf"must be an array of shape \({n},\)")]
+
+
+@pytest.mark.parametrize("domain, task", suite.ALL_TASKS)
+def test_a_wrongly_shaped_or_non_finite_action_is_refused_before_the_step(domain, task):
+    env = suite.load(domain, task, task_kwargs={"random": 0})
+    spec = env.action_spec()
+    env.reset()
+    env.step(np.zeros(spec.shape))
+    time, state = env.physics.data.time, env.physics.book_state()
+    shape = re.escape(str(spec.shape))
+    for action, message in _bad_actions(spec.shape[0]):
+        with pytest.raises(dynmodels.InputError,
+                           match=rf"^{domain} {task}: action .*the action spec '{spec.name}' of shape {shape}"):
+            env.step(action)
+        with pytest.raises(dynmodels.InputError, match=message):
+            env.step(action)
+    assert env.physics.data.time == time  # nothing was stepped
+    np.testing.assert_array_equal(env.physics.book_state(), state)
+    env.step(list(np.zeros(spec.shape)))  # a list of the right length is fine

@@ -101,6 +101,24 @@ class Stepper(MujocoPlant):
         p = self.params
         return 0.5 * p["I"] * x[1] ** 2 + 0.5 * p["L"] * (x[2] ** 2 + x[3] ** 2)
 
+    def bound_violation(self, t, x, u):
+        """A phase current obeys L di/dt = v - R i + e with |e| <= K_b |omega|, so |i| never exceeds the
+        larger of |i(0)| and the largest (|v| + K_b |omega|) / R so far; a run beyond it (by 1 %, far above
+        RK4's error at a stable step) is numerical garbage. No bound without resistance (``lossless``)."""
+        R, Kb = self.params["R"], self.params["K_b"]
+        if R == 0 or len(u) == 0:
+            return None
+        speed = np.maximum(np.abs(x[:-1, 1:2]), np.abs(x[1:, 1:2]))  # the back emf within each step
+        drive = (np.abs(u) + Kb * speed) / R  # (N, 2): what each step can drive
+        bound = np.maximum(np.abs(x[0, 2:4]), np.maximum.accumulate(drive, axis=0))
+        slack = 1e-6 * (np.abs(x[0, 2:4]).max() + np.abs(u).max() / R) + 1e-12  # for omega's peak in a step
+        excess = np.abs(x[1:, 2:4]) > 1.01 * bound + slack
+        if not excess.any():
+            return None
+        k, j = np.argwhere(excess)[0]
+        return int(k + 1), (f"|{self.states[2 + j]}| = {abs(x[k + 1, 2 + j]):.4g} A exceeds the {bound[k, j]:.4g} A "
+                            f"that the phase voltage and the back emf can drive through R = {R:g} ohm")
+
     def check_x0(self):
         # spinning at 20 rad/s with currents flowing: energy to trade between rotor and windings
         return np.array([0.1, 20.0, 0.3, -0.2])

@@ -6,7 +6,9 @@
 
 One module a plant (a domain): a ``Physics`` subclass with named accessors, small ``Task`` classes and a
 tagged ``SUITE`` of task constructors. The physics is the Plant's own MjModel: ``task_kwargs`` may carry
-``preset`` and ``params`` (as for ``dynmodels.load``), ``random`` (a seed) and ``time_limit``.
+``preset`` and ``params`` (as for ``dynmodels.load``), ``random`` (None, an integer seed, a numpy
+RandomState or Generator) and ``time_limit`` (seconds > 0); ``environment_kwargs`` those of dm_control's
+``control.Environment`` (``base.ENVIRONMENT_KWARGS``). Bad arguments and actions raise DynmodelsErrors.
 """
 
 from __future__ import annotations
@@ -14,10 +16,13 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from ..errors import UnknownPlantError  # importing dynmodels first chose the headless GL backend
-from ..params import closest
+import dynmodels as _dynmodels  # importing dynmodels first chose the headless GL backend
 
-_SKIP = {"base"}
+from ..errors import UnknownPlantError
+from ..params import closest
+from . import base
+
+_SKIP = {"base"}  # the shared layer; every other module is a domain
 DOMAINS = {info.name: importlib.import_module(f"{__name__}.{info.name}")
            for info in pkgutil.iter_modules(__path__) if info.name not in _SKIP}
 ALL_TASKS = tuple(sorted((d, t) for d, module in DOMAINS.items() for t in module.SUITE))
@@ -26,12 +31,24 @@ TASKS_BY_TAG = {tag: tuple(sorted((d, t) for d, module in DOMAINS.items() for t 
 
 
 def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None):
-    """A dm_control ``control.Environment`` of ``task`` on ``plant``."""
-    if plant not in DOMAINS:
-        raise UnknownPlantError(f"no dm_control domain {plant!r}{closest(plant, DOMAINS)}; domains: "
+    """A dm_control ``control.Environment`` of ``task`` on ``plant``.
+
+    Every argument is checked before the plant is compiled: an unknown plant or task raises
+    UnknownPlantError with the closest names; unknown ``task_kwargs`` or ``environment_kwargs`` keys, a
+    ``time_limit`` that is not a finite number > 0 and a ``random`` that is not None, an integer seed, a
+    numpy RandomState or Generator raise InputError listing what is valid.
+    """
+    if not isinstance(plant, str) or plant not in DOMAINS:
+        hint = ""
+        if isinstance(plant, str) and plant in _dynmodels.names():
+            hint = f" ({plant} is integrated by scipy, not MuJoCo, and has no dm_control domain)"
+        name = plant if isinstance(plant, str) else ""
+        raise UnknownPlantError(f"no dm_control domain {plant!r}{hint or closest(name, DOMAINS)}; domains: "
                                 f"{', '.join(sorted(DOMAINS))}")
     tasks = DOMAINS[plant].SUITE
-    if task not in tasks:
-        raise UnknownPlantError(f"no task {task!r} for {plant}{closest(task, tasks)}; tasks: "
-                                f"{', '.join(sorted(tasks))}")
-    return tasks[task](**(task_kwargs or {}), environment_kwargs=environment_kwargs)
+    if not isinstance(task, str) or task not in tasks:
+        raise UnknownPlantError(f"no task {task!r} for {plant}{closest(task if isinstance(task, str) else '', tasks)}"
+                                f"; tasks: {', '.join(sorted(tasks))}")
+    constructor = tasks[task]
+    kwargs = base.check_task_kwargs(constructor, task_kwargs, f"{plant} {task}")
+    return constructor(**kwargs, environment_kwargs=environment_kwargs)

@@ -1,11 +1,19 @@
 """What every dynmodels dm_control domain shares: a Physics built from the Plant's own MjModel, with the
-book state as a named accessor, and a Task base with bounded actions, seeded initial states and
-rewards in [0, 1] from dm_control.utils.rewards."""
+book state as a named accessor, a Task base with bounded actions, seeded initial states and rewards in
+[0, 1] from dm_control.utils.rewards, and the argument checks of every task constructor (``checked_task``)
+and of every action (``Task.checked_action``): a bad argument raises a DynmodelsError that names the field,
+the task and what was expected, before a plant is compiled or a step is taken."""
 
 from __future__ import annotations
 
 import collections
+import contextvars
 import copy
+import functools
+import inspect
+import math
+import numbers
+from typing import Mapping
 
 import numpy as np
 from dm_control import mujoco
@@ -16,6 +24,144 @@ from dm_control.utils import rewards
 from dm_env import specs
 
 import dynmodels
+from ..errors import InputError, ParameterError
+from ..params import closest
+
+# control.Environment's own keyword arguments (all but physics and task), read from dm_control itself.
+ENVIRONMENT_KWARGS = tuple(name for name in inspect.signature(control.Environment.__init__).parameters
+                           if name not in ("self", "physics", "task"))
+_SEED_MAX = 2**32 - 1  # numpy.random.RandomState's seed range, as dm_control's Task seeds one
+# The task being built by a checked_task constructor ("cartpole balance"): the Task built inside takes it
+# as its label, so its own messages (a bad action) name the domain and task.
+_BUILDING = contextvars.ContextVar("dynmodels_suite_task", default=None)
+
+
+def _choices(name: str, valid) -> str:
+    return f"{closest(name, valid) if isinstance(name, str) else ''}; valid: {', '.join(valid)}"
+
+
+def check_seconds(value, field: str, label: str, unlimited: bool = False) -> float:
+    """A finite number of seconds > 0 (not a bool), or InputError naming ``field`` and the task;
+    ``unlimited``: inf is taken too (dm_control's time_limit default, no limit)."""
+    what = "a number of seconds > 0 (inf: no limit)" if unlimited else "a finite number of seconds > 0"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputError(f"{label}: {field} must be {what}, got {value!r}")
+    v = float(value)
+    if math.isnan(v) or v <= 0 or (v == math.inf and not unlimited):
+        raise InputError(f"{label}: {field} must be {what}, got {v!r}")
+    return v
+
+
+def check_random(random, label: str):
+    """``random`` as dm_control's Task takes it: None (a fresh seed), an integer seed in [0, 2**32 - 1] or
+    a numpy RandomState (used as it is); a numpy Generator is also taken, and drives a RandomState on its
+    own bit generator (so the task draws from, and advances, the caller's stream). Floats, strings, bools
+    and anything else raise InputError."""
+    if random is None or isinstance(random, np.random.RandomState):
+        return random
+    if isinstance(random, np.random.Generator):
+        return np.random.RandomState(random.bit_generator)
+    if isinstance(random, numbers.Integral) and not isinstance(random, (bool, np.bool_)) \
+            and 0 <= random <= _SEED_MAX:
+        return int(random)
+    raise InputError(f"{label}: random must be None, an integer seed in [0, 2**32 - 1], a "
+                     f"numpy.random.RandomState or a numpy.random.Generator; got {random!r} "
+                     f"({type(random).__name__})")
+
+
+def check_environment_kwargs(environment_kwargs, label: str) -> dict:
+    """The keyword arguments of control.Environment, checked: known keys only, time_limit and
+    control_timestep finite > 0, n_sub_steps a whole number >= 1, flat_observation and legacy_step bools."""
+    if environment_kwargs is None:
+        return {}
+    if not isinstance(environment_kwargs, Mapping):
+        raise InputError(f"{label}: environment_kwargs must be None or a dict with keys from "
+                         f"{', '.join(ENVIRONMENT_KWARGS)}; got {environment_kwargs!r}")
+    kwargs = dict(environment_kwargs)
+    for key in kwargs:
+        if key not in ENVIRONMENT_KWARGS:
+            raise InputError(f"{label}: unknown environment_kwargs key {key!r}{_choices(key, ENVIRONMENT_KWARGS)}")
+    for key in ("time_limit", "control_timestep"):
+        if key in kwargs:
+            kwargs[key] = check_seconds(kwargs[key], f"environment_kwargs[{key!r}]", label, key == "time_limit")
+    if "n_sub_steps" in kwargs:
+        n = kwargs["n_sub_steps"]
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral) or n < 1:
+            raise InputError(f"{label}: environment_kwargs['n_sub_steps'] must be a whole number >= 1 "
+                             f"(physics steps per control step), got {n!r}")
+        if "control_timestep" in kwargs:
+            raise InputError(f"{label}: environment_kwargs may give control_timestep or n_sub_steps, not "
+                             f"both (got {kwargs['control_timestep']!r} and {n!r})")
+        kwargs["n_sub_steps"] = int(n)
+    for key in ("flat_observation", "legacy_step"):
+        if key in kwargs and not isinstance(kwargs[key], (bool, np.bool_)):
+            raise InputError(f"{label}: environment_kwargs[{key!r}] must be True or False, got {kwargs[key]!r}")
+    return kwargs
+
+
+def task_parameters(constructor) -> tuple[str, ...]:
+    """The task_kwargs a task constructor takes (its parameters but environment_kwargs)."""
+    return tuple(n for n in inspect.signature(constructor).parameters if n != "environment_kwargs")
+
+
+def check_task_kwargs(constructor, task_kwargs, label: str) -> dict:
+    """``task_kwargs`` as a dict whose keys the constructor takes, or InputError listing the valid keys."""
+    if task_kwargs is None:
+        return {}
+    valid = task_parameters(constructor)
+    if not isinstance(task_kwargs, Mapping):
+        raise InputError(f"{label}: task_kwargs must be None or a dict with keys from {', '.join(valid)}; "
+                         f"got {task_kwargs!r}")
+    for key in task_kwargs:
+        if key not in valid:
+            hint = " (give it as environment_kwargs)" if key == "environment_kwargs" else ""
+            raise InputError(f"{label}: unknown task_kwargs key {key!r}{hint}{_choices(key, valid)}")
+    return dict(task_kwargs)
+
+
+def _check_plant_arguments(domain: str, label: str, preset, params) -> None:
+    plant = dynmodels.plant_class(domain)
+    if preset is not None and not isinstance(preset, str):
+        presets = f"None or one of {', '.join(plant.presets)}" if plant.presets else f"None ({domain} has no presets)"
+        raise ParameterError(f"{label}: preset must be {presets}, got {preset!r}")
+    if params is not None and not (isinstance(params, Mapping) and all(isinstance(k, str) for k in params)):
+        raise ParameterError(f"{label}: params must be None or a dict of parameter names to values "
+                             f"(parameters: {', '.join(p.name for p in plant.parameters)}); got {params!r}")
+
+
+def checked_task(constructor):
+    """Decorate a domain's task constructor (below ``SUITE.add``): its arguments are checked before the
+    plant is loaded (unknown keywords listing the valid ones, time_limit, random, preset, params and
+    environment_kwargs), and the Task's messages name the domain and task ("cartpole balance")."""
+    domain = constructor.__module__.rsplit(".", 1)[-1]
+    label = f"{domain} {constructor.__name__}"
+    signature = inspect.signature(constructor)
+
+    @functools.wraps(constructor)
+    def build(*args, **kwargs):
+        check_task_kwargs(constructor, {k: v for k, v in kwargs.items() if k != "environment_kwargs"}, label)
+        try:
+            bound = signature.bind(*args, **kwargs)
+        except TypeError as error:
+            raise InputError(f"{label}: {error}; task arguments: {', '.join(signature.parameters)}") from None
+        given = dict(bound.arguments)
+        bound.apply_defaults()
+        a = bound.arguments
+        env_kwargs = check_environment_kwargs(a["environment_kwargs"], label)
+        if "time_limit" in given and "time_limit" in env_kwargs:
+            raise InputError(f"{label}: time_limit given twice, as a task argument ({given['time_limit']!r}) "
+                             f"and in environment_kwargs ({env_kwargs['time_limit']!r}); give one")
+        check_seconds(a["time_limit"], "time_limit", label, unlimited=True)
+        a["random"] = check_random(a["random"], label)
+        _check_plant_arguments(domain, label, a["preset"], a["params"])
+        token = _BUILDING.set(label)
+        try:
+            return constructor(*bound.args, **bound.kwargs)
+        finally:
+            _BUILDING.reset(token)
+
+    build.label = label
+    return build
 
 
 class Physics(mujoco.Physics):
@@ -44,19 +190,43 @@ class Physics(mujoco.Physics):
 class Task(base.Task):
     """A task on a dynmodels plant. Subclasses set ``actions`` (the plant inputs the agent drives) and
     ``limits`` (their bounds), and write ``initial_state``, ``get_observation`` and ``get_reward``.
-    Inputs the agent does not drive are set by ``exogenous`` (a disturbance: zero by default)."""
+    Inputs the agent does not drive are set by ``exogenous`` (a disturbance: zero by default).
+    ``label`` names the task in messages ("cartpole balance"; the class name outside ``checked_task``)."""
 
     actions: tuple[str, ...] = ()
     limits: tuple[float, ...] = ()
+
+    def __init__(self, random=None):
+        self.label = _BUILDING.get() or type(self).__name__
+        super().__init__(random=check_random(random, self.label))
 
     def action_spec(self, physics):
         lim = np.asarray(self.limits, dtype=float)
         return specs.BoundedArray((len(self.actions),), float, -lim, lim, name=",".join(self.actions))
 
+    def checked_action(self, action) -> np.ndarray:
+        """The action as a float array of the action spec's shape, all finite, or InputError (entries
+        beyond the bounds are clipped by before_step, as dm_control's actuators clip ctrlrange)."""
+        shape = (len(self.actions),)
+        spec = f"the action spec {','.join(self.actions)!r} of shape {shape}"
+        try:
+            a = np.asarray(action, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"{self.label}: action must be an array of shape {shape} for {spec}, "
+                             f"got {action!r}") from None
+        if a.shape != shape:
+            raise InputError(f"{self.label}: action must have shape {shape} for {spec}, got shape {a.shape}")
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"{self.label}: action must be finite ({spec}); {self.actions[i]} = {float(a[i])!r}")
+        return a
+
     def before_step(self, action, physics):
+        action = self.checked_action(action)
         u = self.exogenous(physics)
         inputs = physics.plant.inputs
-        for name, value, lim in zip(self.actions, np.asarray(action, float), self.limits):
+        for name, value, lim in zip(self.actions, action, self.limits):
             u[inputs.index(name)] = np.clip(value, -lim, lim)
         physics.set_control(u)
 
@@ -77,9 +247,20 @@ class Task(base.Task):
 
 
 def environment(plant, physics_class, task, time_limit, control_timestep, environment_kwargs=None):
-    """A control.Environment of ``plant`` with ``task`` (n_sub_steps from the plant's step)."""
+    """A control.Environment of ``plant`` with ``task``: ``time_limit`` and ``control_timestep`` are the
+    task's defaults, which environment_kwargs may replace (n_sub_steps replaces control_timestep)."""
+    label = getattr(task, "label", None) or plant.name
+    kwargs = check_environment_kwargs(environment_kwargs, label)
+    kwargs.setdefault("time_limit", check_seconds(time_limit, "time_limit", label, unlimited=True))
+    if "n_sub_steps" not in kwargs:
+        kwargs.setdefault("control_timestep", control_timestep)
     physics = physics_class.from_plant(plant)
-    kwargs = {"time_limit": time_limit, "control_timestep": control_timestep, **(environment_kwargs or {})}
+    if "control_timestep" in kwargs:
+        dt, ct = physics.timestep(), kwargs["control_timestep"]
+        ratio = ct / dt
+        if ct < dt or abs(ratio - round(ratio)) > 1e-8:  # dm_control's own test, as an InputError
+            raise InputError(f"{label}: control_timestep must be a whole multiple >= 1 of the plant's step "
+                             f"{dt:g} s, got {ct!r} ({ratio:.6g} steps)")
     return control.Environment(physics, task, **kwargs)
 
 

@@ -47,12 +47,14 @@ class Balance(base.Task):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def balance(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("cartpole", preset, **(params or {}))
     return base.environment(plant, Physics, Balance(False, random), time_limit, 0.01, environment_kwargs)
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def swingup(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("cartpole", preset, **(params or {}))
     return base.environment(plant, Physics, Balance(True, random), time_limit, 0.01, environment_kwargs)

@@ -31,7 +31,7 @@ class SpeedRegulation(base.Task):
 
     def before_step(self, action, physics):
         load = float(np.sum(self.loads[self.steps <= physics.data.time]))
-        trim = float(np.clip(np.asarray(action, float)[0], -self.limits[0], self.limits[0]))
+        trim = float(np.clip(self.checked_action(action)[0], -self.limits[0], self.limits[0]))
         physics.set_control([load - trim])  # dtau: the net extra load torque on the flywheel
 
     def initial_state(self, physics):
@@ -46,6 +46,7 @@ class SpeedRegulation(base.Task):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def speed_regulation(time_limit=30.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("governor", preset, **(params or {}))
     return base.environment(plant, Physics, SpeedRegulation(random=random), time_limit, 0.05,

@@ -27,6 +27,7 @@ class Position(base.SetPoint):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def position(time_limit=5.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("machine_tool", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.005, environment_kwargs)

@@ -28,6 +28,7 @@ class Hold(base.SetPoint):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def hold(time_limit=5.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("mass_spring_damper", preset, **(params or {}))
     return base.environment(plant, Physics, Hold(random=random), time_limit, 0.01, environment_kwargs)

@@ -40,6 +40,7 @@ class SwingUp(base.Task):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def swingup(time_limit=20.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("pendulum", preset, **(params or {}))
     p = plant.params

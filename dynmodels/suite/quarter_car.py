@@ -47,6 +47,7 @@ class RideComfort(base.Task):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def ride_comfort(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("quarter_car", preset, **(params or {}))
     return base.environment(plant, Physics, RideComfort(random=random), time_limit, 0.005, environment_kwargs)

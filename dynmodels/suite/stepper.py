@@ -29,6 +29,7 @@ class Position(base.SetPoint):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def position(time_limit=1.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("stepper", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.001, environment_kwargs)

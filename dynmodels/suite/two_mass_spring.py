@@ -25,6 +25,7 @@ class Position(base.SetPoint):
 
 
 @SUITE.add("benchmarking")
+@base.checked_task
 def position(time_limit=20.0, random=None, preset=None, params=None, environment_kwargs=None):
     plant = dynmodels.load("two_mass_spring", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.05, environment_kwargs)

@@ -1,0 +1,168 @@
+"""The largest stable step of MuJoCo's integrators at a state, from the linearization there.
+
+A run whose step is beyond its integrator's stability limit does not fail: it returns numbers that grow
+without bound or ring, and no MuJoCo warning fires until they overflow. So every MuJoCo run is checked
+before it starts. The model is linearized at (x0, u0) in MuJoCo's own coordinates (qpos, qvel, act):
+the continuous Jacobian A of (qvel, qacc, act_dot) by central differences of ``mj_forward``, whose
+eigenvalues are the modes. One step of size h maps a mode to
+
+- RK4 (MuJoCo's classic 4-stage Runge-Kutta on the whole state): R(h lambda) with
+  R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 (exact for the linearization);
+- Euler (semi-implicit, with implicit joint damping), implicit and implicitfast: the eigenvalues of
+  the discrete transition matrix that MuJoCo's own ``mjd_transitionFD`` measures on one step at h.
+
+A step is unstable when a mode that does not grow physically (Re lambda <= 0) is amplified by more than
+1 + ``GROWTH_TOL`` per step; modes that grow by themselves (the inverted pendulum) are physics, not
+the integrator's doing. For the transition matrix, whose eigenvalues cannot be paired with the
+continuous ones reliably, that is: no more eigenvalues beyond 1 + ``GROWTH_TOL`` than modes that grow.
+The largest stable step is found by bisection on h.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+GROWTH_TOL = 1e-6  # per step: far above the Jacobians' difference error (~1e-9), far below real growth
+_EPS = 1e-6  # relative central-difference step
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigenvalue of the continuous linearization and the coordinates it mostly moves."""
+
+    eigenvalue: complex
+    coordinates: tuple[str, ...]
+
+    def describe(self) -> str:
+        lam = self.eigenvalue
+        if abs(lam.imag) > 1e-9 * abs(lam):
+            what = (f"lambda = {lam.real:.4g} +- {abs(lam.imag):.4g}j 1/s ({abs(lam.imag):.4g} rad/s, "
+                    f"period {2 * math.pi / abs(lam.imag):.3g} s)")
+        else:
+            what = f"lambda = {lam.real:.4g} 1/s (time constant {1 / abs(lam.real):.3g} s)" if lam.real else \
+                "lambda = 0"
+        return f"{what}, mostly in the {', '.join(self.coordinates)}"
+
+
+def coordinate_names(m) -> list[str]:
+    """Names of MuJoCo's tangent coordinates (dq, qvel, act), from the joints and actuators."""
+    def dof(i):
+        j = m.dof_jntid[i]
+        return m.joint(j).name or f"dof {i}"
+    acts = [i for i in range(m.nu) if m.actuator_actnum[i] > 0]
+    act_names = []
+    for i in acts:
+        act_names += [f"activation of {m.actuator(i).name or f'actuator {i}'}"] * int(m.actuator_actnum[i])
+    return ([f"position of {dof(i)}" for i in range(m.nv)] + [f"velocity of {dof(i)}" for i in range(m.nv)]
+            + act_names)
+
+
+def jacobian(m, qpos, qvel, act, ctrl) -> np.ndarray:
+    """The continuous Jacobian of (qvel, qacc, act_dot) w.r.t. (dq, qvel, act), by central differences."""
+    nv, na = m.nv, m.na
+    d = mujoco.MjData(m)
+    base = (np.array(qpos, float), np.array(qvel, float), np.array(act, float))
+
+    def rate(dq, v, a):
+        d.qpos[:] = base[0]
+        mujoco.mj_integratePos(m, d.qpos, dq, 1.0)
+        d.qvel[:], d.act[:], d.ctrl[:] = v, a, ctrl
+        mujoco.mj_forward(m, d)
+        return np.concatenate([d.qacc, d.act_dot])
+
+    n = 2 * nv + na
+    z = np.concatenate([np.zeros(nv), base[1], base[2]])
+    A = np.zeros((n, n))
+    A[:nv, nv:2 * nv] = np.eye(nv)  # d(dq)/dt = qvel exactly
+    scale = np.concatenate([np.abs(base[0]) if m.nq == nv else np.ones(nv), np.abs(z[nv:])])
+    for i in range(n):
+        h = _EPS * max(1.0, scale[i])
+        cols = []
+        for sign in (1.0, -1.0):
+            zz = z.copy()
+            zz[i] += sign * h
+            cols.append(rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:]))
+        A[nv:, i] = (cols[0] - cols[1]) / (2 * h)
+    return A
+
+
+def _rk4(z):
+    return 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+
+
+class StepLimit:
+    """The stability of one MuJoCo model at one state and input, for steps h of its integrator."""
+
+    def __init__(self, m, qpos, qvel, act, ctrl):
+        self.state = (np.array(qpos, float), np.array(qvel, float), np.array(act, float), np.array(ctrl, float))
+        self.A = jacobian(m, *self.state)
+        self.finite = bool(np.isfinite(self.A).all())
+        if not self.finite:  # no modes to speak of: the caller says so
+            self.A = np.zeros_like(self.A)
+        self.eigenvalues, vectors = np.linalg.eig(self.A)
+        lam = self.eigenvalues
+        scale = max(1.0, float(np.abs(lam).max(initial=0.0)))
+        # modes that grow by themselves (the inverted pendulum, the flung theta-r load): physics, whose
+        # growth the integrator need not bound; every other mode must not grow
+        self.growing = lam.real > 1e-6 * scale
+        names = coordinate_names(m)
+        k = int(np.argmax(np.abs(lam))) if len(lam) else None
+        if k is None:
+            self.fastest = None
+        else:
+            v = np.abs(vectors[:, k])
+            main = [names[i] for i in np.flatnonzero(v >= 0.5 * v.max())]
+            self.fastest = Mode(complex(lam[k]), tuple(main))
+        self.rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        if not self.rk4:
+            self._model = copy.copy(m)
+            self._data = mujoco.MjData(self._model)
+
+    def amplification(self, h: float) -> float:
+        """How much the fastest-growing mode that should not grow grows in one step h, as the factor's
+        excess over 1: > 0 means unstable. For RK4 the modes are the eigenvalues (R(h lambda)); for the
+        other integrators, the transition matrix's eigenvalues beyond as many as physically grow."""
+        if self.rk4:
+            mu = np.abs(_rk4(h * self.eigenvalues[~self.growing]))
+            return float(mu.max(initial=0.0) - 1.0)
+        mu = np.sort(np.abs(np.linalg.eigvals(self._transition(h))))[::-1]
+        k = int(self.growing.sum())
+        return float(mu[k] - 1.0) if len(mu) > k else -1.0
+
+    def _transition(self, h: float) -> np.ndarray:
+        m, d = self._model, self._data
+        m.opt.timestep = h
+        qpos, qvel, act, ctrl = self.state
+        mujoco.mj_resetData(m, d)
+        d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:] = qpos, qvel, act, ctrl
+        n = 2 * m.nv + m.na
+        A = np.zeros((n, n))
+        mujoco.mjd_transitionFD(m, d, _EPS, True, A, None, None, None)
+        return A
+
+    def stable(self, h: float) -> bool:
+        return self.amplification(h) <= GROWTH_TOL
+
+    def largest_stable_step(self, start: float, upto: float = 1e6) -> float:
+        """The largest stable h (relative accuracy 1e-6), searched from ``start``; inf if every step up
+        to ``upto`` times ``start`` is stable."""
+        lo = hi = float(start)
+        if self.stable(lo):
+            while self.stable(hi):
+                lo, hi = hi, 2.0 * hi
+                if hi > upto * start:
+                    return math.inf
+        else:
+            while not self.stable(lo):
+                hi, lo = lo, lo / 2.0
+                if lo < 1e-12 * start:
+                    return 0.0
+        while hi - lo > 1e-6 * lo:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if self.stable(mid) else (lo, mid)
+        return lo

@@ -1,0 +1,142 @@
+"""Every run returns the physics or a DynmodelsError that says why: the bad inputs of issue 7, verbatim,
+with the messages they get. ``docs/errors.md`` is this table with the messages as raised: regenerate
+it with ``make docs`` (DYNMODELS_WRITE_DOCS=1), and the test below fails when it is stale."""
+
+import copy
+import multiprocessing
+import os
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dynmodels
+from dynmodels import DynmodelsError, InputError, ParameterError, SimulationError, check
+
+DOCS = Path(__file__).parent.parent / "docs" / "errors.md"
+
+# (call, the error it raises, a pattern its message must match: the field named, what was expected)
+CASES = [
+    # huge integers in every numeric field
+    ('load("pendulum", l=10**400)', ParameterError, r"parameter 'l' \(rod length\) must be a finite number > 0 \[m\], got an integer of 401 digits"),
+    ('load("pendulum").simulate(x0=[10**400, 0])', InputError, r"x0 must be a vector of 2 numbers .*integer beyond float64"),
+    ('load("pendulum").simulate(dt=10**400)', InputError, r"dt must be a finite number > 0, got an integer of 401 digits"),
+    ('load("pendulum").simulate(t_final=10**400)', InputError, r"t_final must be a finite number > 0, got an integer"),
+    ('load("pendulum").simulate(u=[10**400])', InputError, r"^u must be .*integer beyond float64"),
+    ('load("pendulum").simulate(t0=10**400)', InputError, r"t0 must be a finite number, got an integer"),
+    # MuJoCo's compile errors, in terms of the parameters
+    ('load("pendulum", M=1e-20)', ParameterError, r"cannot build the model with parameter M = 1e-20 kg \(bob mass\): .*mjMINVAL"),
+    ('load("pendulum", l=1e-20)', ParameterError, r"cannot build the model with parameter l = 1e-20 m \(rod length\)"),
+    # time grids that cannot resolve a step, runs that cannot fit
+    ('load("exponential").simulate(t0=1e20, t_final=1)', InputError, r"t0 \(1e\+20 s\) .* too large for steps of dt"),
+    ('load("pendulum").simulate(t_final=1e9)', InputError, r"1e\+11 steps and about .* GB of memory, above the cap of 4 GB"),
+    ('load("pendulum").simulate(t_final=1, dt=1e-9)', InputError, r"1e\+09 steps and about .* GB of memory"),
+    # numerical instability
+    ('load("stepper").simulate(t_final=0.03, dt=0.003, u=[12, 0])', SimulationError, r"largest stable step there is 0.002785 s"),
+    ('load("stepper").simulate(t_final=0.03, dt=0.01, u=[12, 0])', SimulationError, r"largest stable step there is 0.002785 s"),
+    ('load("mass_spring_damper").simulate(dt=0.5, t_final=3.0)', SimulationError, r"largest stable step there is 0.2951 s"),
+    # smaller edges
+    ('load("pendulum").simulate(u=lambda t: [0.0])', InputError, r"u must be a callable u\(t, x\)"),
+    ('load("logistic").simulate(u=[1.0])', InputError, r"logistic has no inputs; u must be None"),
+    ('load("pendulum").linearize([0, 0], u=[1, 2])', InputError, r"u must have shape \(1,\) for the inputs \('u',\)"),
+]
+
+
+def _run(code):
+    return eval(code, {"load": dynmodels.load, "np": np})
+
+
+@pytest.mark.parametrize("code, error, pattern", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_gets_its_error(code, error, pattern):
+    with pytest.raises(error, match=pattern):
+        _run(code)
+
+
+def _table() -> str:
+    lines = ["# Bad inputs and what they get", "",
+             "Generated from `tests/test_reliability.py` (`make docs`); every row is a test. Each error is a",
+             "`dynmodels.DynmodelsError` whose message names the field and what was expected.", "",
+             "| call | error | message |", "| --- | --- | --- |"]
+    for code, error, _ in CASES:
+        try:
+            _run(code)
+            message = "(no error)"
+        except DynmodelsError as err:
+            message = str(err)
+        message = message.replace("|", "\\|").replace("\n", " ")
+        lines.append(f"| `{code}` | `{error.__name__}` | {message} |")
+    return "\n".join(lines) + "\n"
+
+
+def test_docs_table_is_current():
+    table = _table()
+    if os.environ.get("DYNMODELS_WRITE_DOCS"):
+        DOCS.parent.mkdir(exist_ok=True)
+        tmp = DOCS.with_suffix(".tmp")
+        tmp.write_text(table)
+        tmp.replace(DOCS)
+    assert DOCS.read_text() == table, "docs/errors.md is stale: run `make docs`"
+
+
+def test_light_point_masses_work():
+    for name, params in (("pendulum", {"M": 0.002}), ("cartpole", {"m": 0.001})):
+        p = dynmodels.load(name, **params)
+        run = p.simulate(t_final=100 * p.dt)
+        assert np.isfinite(run.x).all()
+        result = check.derivatives(p)  # the stand-in's floor inertia keeps MuJoCo on the book's f
+        assert result.passed, result
+
+
+@pytest.mark.parametrize("t_final", [0.0123, 0.004, 1.0 + 1e-7])
+def test_any_positive_t_final_ends_exactly_there(t_final):
+    p = dynmodels.load("pendulum")  # dt = 0.01
+    run, ref = p.simulate(t_final=t_final), p.reference(t_final=t_final)
+    assert run.t[-1] == t_final and ref.t[-1] == t_final
+    assert np.all(np.diff(run.t) <= p.dt * (1 + 1e-12))
+    np.testing.assert_allclose(run.x, ref.x, rtol=0, atol=1e-7)  # the trajectory check's accuracy
+    feedback = p.simulate(t_final=t_final, u=lambda t, x: [0.0])
+    np.testing.assert_array_equal(feedback.x, run.x)
+
+
+def test_semigroup_through_a_shortened_step():
+    p = dynmodels.load("pendulum")
+    whole = p.simulate(t_final=0.5)
+    first = p.simulate(t_final=0.3)
+    second = p.simulate(x0=first.x[-1], t_final=0.2, t0=first.t[-1])
+    np.testing.assert_allclose(second.x[-1], whole.x[-1], rtol=0, atol=1e-13)
+
+
+def test_identity_is_exact_on_every_path(name):
+    p = dynmodels.load(name)
+    x0 = p.check_x0() + 1e-3 * np.arange(1, len(p.states) + 1) / 7  # a state whose bits a map would touch
+    p.check_state(x0)
+    for u in (None, lambda t, x: np.zeros(len(p.inputs))) if p.inputs else (None,):
+        np.testing.assert_array_equal(p.simulate(x0=x0, t_final=3 * p.dt, u=u).x[0], x0)
+    np.testing.assert_array_equal(p.reference(x0=x0, t_final=3 * p.dt).x[0], x0)
+
+
+def test_plants_pickle_and_deep_copy(name):
+    p = dynmodels.load(name, *(sorted(dynmodels.plants.plant_class(name).presets)[:1]))
+    run = p.simulate()
+    for q in (pickle.loads(pickle.dumps(p)), copy.deepcopy(p)):
+        assert type(q) is type(p) and dict(q.params) == dict(p.params) and q.preset == p.preset
+        np.testing.assert_array_equal(q.simulate().x, run.x)
+
+
+def _final_state(plant):
+    return plant.simulate(t_final=50 * plant.dt).x[-1]
+
+
+@pytest.mark.parametrize("method", ["spawn", "fork"])
+def test_multiprocessing_pool_maps_over_plants(method):
+    plants = [dynmodels.load(n) for n in ("pendulum", "stepper", "vehicle", "governor", "logistic")]
+    with multiprocessing.get_context(method).Pool(2) as pool:
+        finals = pool.map(_final_state, plants)
+    for p, x in zip(plants, finals):
+        np.testing.assert_array_equal(x, _final_state(p))
+
+
+def test_ss_outputs_takes_one_name():
+    sys = dynmodels.load("pendulum").ss([0, 0], outputs="theta")
+    assert sys.noutputs == 1 and sys.output_labels == ["theta"]

@@ -1,0 +1,96 @@
+"""Numerical instability is caught, never returned: the step check of dynmodels.stability on every MuJoCo
+plant and integrator, and the issue's cases verbatim."""
+
+import numpy as np
+import pytest
+
+import dynmodels
+from dynmodels import SimulationError, sim
+from tests.conftest import MUJOCO
+
+INTEGRATORS = ("rk4", "euler", "implicit", "implicitfast")
+
+# At the check state theta_r's load is being flung out (two modes grow by themselves) and the two that
+# decay, lambda = -1.8 +- 0.95j, stay stable under MuJoCo's semi-implicit Euler family at any step.
+NO_LIMIT = {("theta_r", "euler"), ("theta_r", "implicit"), ("theta_r", "implicitfast")}
+# 0.5x of the stable step at x0 is refused by the check along the run, where a stiffer mode appears:
+# the cart-pole's Coulomb friction (solreffriction 2 ms) once the cart sticks; theta_r's feedback law
+# (the closed loop's modes, which no open-loop check sees: MuJoCo's own warning stops that run).
+STIFFER_ALONG_THE_RUN = {("cartpole", "euler"), ("cartpole", "implicitfast"), ("theta_r", "rk4")}
+
+
+def _check_run(p, dt):
+    t_final = max(p.t_final, 40 * dt)
+    return p.check_x0(), t_final, p.check_input(p.grid(t_final, dt))
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_stable_step_is_stated_and_enforced(mujoco_name, integrator):
+    p = dynmodels.load(mujoco_name)
+    x0 = p.check_x0()
+    u = p.check_input(p.grid())
+    h = p.stable_step(x0, None if callable(u) else u[0], integrator)
+    if (mujoco_name, integrator) in NO_LIMIT:
+        assert h == np.inf
+        return
+    assert np.isfinite(h) and h > 0
+    x0, t_final, u = _check_run(p, 1.5 * h)
+    with pytest.raises(SimulationError, match=r"stability limit at x0: the largest stable step there is "
+                                              r".*The fastest mode is lambda = .*Use dt <="):
+        p.simulate(x0=x0, t_final=t_final, u=u, dt=1.5 * h, integrator=integrator)
+    x0, t_final, u = _check_run(p, 0.5 * h)
+    if (mujoco_name, integrator) in STIFFER_ALONG_THE_RUN:
+        with pytest.raises(SimulationError, match=r"stability limit at t = |MuJoCo mjWARN"):
+            p.simulate(x0=x0, t_final=t_final, u=u, dt=0.5 * h, integrator=integrator)
+        return
+    run = p.simulate(x0=x0, t_final=t_final, u=u, dt=0.5 * h, integrator=integrator)
+    # Stable is not accurate: at half the limit the error is 1e-3 to 10x the motion (measured), so the
+    # trajectory check's 1e-6 does not apply; the run must be finite and its states the reference's size.
+    ref = p.reference(x0=x0, t_final=t_final, u=u, dt=0.5 * h, model="truth")
+    assert np.isfinite(run.x).all()
+    assert np.abs(run.x).max() <= 100 * np.abs(ref.x).max()
+
+
+def test_model_step_is_well_inside_its_limit(mujoco_name):
+    """The MJCF's own step is at most half the stability limit at the check state (the 1.76x of the
+    cart-pole under implicit is its only integrator that is not RK4, and not the model's)."""
+    p = dynmodels.load(mujoco_name)
+    u = p.check_input(p.grid())
+    assert p.stable_step(p.check_x0(), None if callable(u) else u[0]) >= 2 * p.dt
+
+
+@pytest.mark.parametrize("dt", [0.003, 0.01])
+def test_stepper_coarse_step_is_refused(dt):
+    # today: i_a = -27.8 A at dt = 0.003 and -2.9e246 A at dt = 0.01; the true current is about 1.2 A
+    p = dynmodels.load("stepper")
+    with pytest.raises(SimulationError, match=r"largest stable step there is 0.002785 s.*lambda = -1000 1/s "
+                                              r"\(time constant 0.001 s\), mostly in the activation of v_a"):
+        p.simulate(t_final=0.03, dt=dt, u=[12, 0])
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sim, "check_step", lambda *a, **k: None)  # without the step check: the current bound
+        with pytest.raises(SimulationError, match=r"\|i_a\| = .* A exceeds the 1.2 A that the phase voltage"):
+            p.simulate(t_final=0.03, dt=dt, u=[12, 0])
+        mp.setattr(type(p), "bound_violation", lambda *a: None)  # without either: garbage, silently
+        try:
+            assert np.abs(p.simulate(t_final=0.03, dt=dt, u=[12, 0])["i_a"]).max() > 20  # against 1.2 A
+        except SimulationError as err:  # or MuJoCo notices the overflow
+            assert "MuJoCo" in str(err)
+
+
+def test_mass_spring_damper_coarse_step_is_refused():
+    p = dynmodels.load("mass_spring_damper")
+    with pytest.raises(SimulationError, match=r"largest stable step there is 0.2951 s.*lambda = -1 \+- 9.95j"):
+        p.simulate(dt=0.5, t_final=3.0)
+    fine = p.simulate(dt=0.1, t_final=3.0)  # within the limit: the true motion stays below 0.1
+    assert np.abs(fine["x"]).max() <= 0.1
+
+
+def test_stepper_currents_are_bounded_by_the_voltages():
+    """The run-time bound: |i| <= max(|i0|, (|v| + K_b |omega|) / R) holds on every normal run."""
+    p = dynmodels.load("stepper")
+    run = p.run_steps(20, 100.0)
+    assert p.bound_violation(run.t, run.x, run.u) is None
+    forged = run.x.copy()
+    forged[50, 2] = 3.0  # 3 A from 5 V over 10 ohm
+    k, why = p.bound_violation(run.t, forged, run.u)
+    assert k == 50 and "i_a" in why
