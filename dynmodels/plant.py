@@ -9,6 +9,7 @@ stepping, the reference, linearization, the cross-check) is generic and lives ou
 from __future__ import annotations
 
 import copy
+import threading
 from typing import ClassVar, Mapping
 
 import mujoco
@@ -240,6 +241,7 @@ class MujocoPlant(Plant):
         if self.uses_plugins:
             plugins.load()
         self._stable_steps: dict = {}  # (dt, integrator, x0, u0) already found stable (dynmodels.sim)
+        self._scratch = threading.local()  # per-thread MjData for derivatives (dynmodels.sim.scratch)
         try:
             self.spec, self.model = self._compile(self.params)
         except ValueError as err:

@@ -51,7 +51,8 @@ def _set_state(plant, data, x, u):
 def mujoco_rhs(plant, x, u) -> np.ndarray:
     """The book's x_dot as MuJoCo computes it: mj_forward, then (qvel, qacc, act_dot) through the map."""
     m = plant.model
-    d = mujoco.MjData(m)
+    d = scratch(plant)
+    mujoco.mj_resetData(m, d)
     _set_state(plant, d, x, u)
     mujoco.mj_forward(m, d)
     return plant.rate_from_mujoco(d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.qacc.copy(), d.act_dot.copy())
@@ -73,7 +74,15 @@ def _fail(plant, what: str, t: float, x: np.ndarray, dt: float):
 
 def step_limit(plant, m, x0, u0) -> stability.StepLimit:
     """The stability of ``m``'s integrator at the book state x0 with input u0 (see dynmodels.stability)."""
-    return stability.StepLimit(m, *plant.to_mujoco(x0), u0)
+    return stability.StepLimit(m, scratch(plant), *plant.to_mujoco(x0), u0)
+
+
+def scratch(plant) -> mujoco.MjData:
+    """An MjData of the plant's model for this thread, reused (making one costs ~0.6 ms)."""
+    local = plant._scratch
+    if not hasattr(local, "data"):
+        local.data = mujoco.MjData(plant.model)
+    return local.data
 
 
 # After a run the step is checked again at this many samples along it: a nonlinear plant's modes change

@@ -62,11 +62,12 @@ def coordinate_names(m) -> list[str]:
             + act_names)
 
 
-def jacobian(m, qpos, qvel, act, ctrl) -> np.ndarray:
-    """The continuous Jacobian of (qvel, qacc, act_dot) w.r.t. (dq, qvel, act), by central differences."""
+def jacobian(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
+    """The continuous Jacobian of (qvel, qacc, act_dot) w.r.t. (dq, qvel, act), by central differences of
+    ``mj_forward`` on the scratch data ``d`` (which it overwrites)."""
     nv, na = m.nv, m.na
-    d = mujoco.MjData(m)
     base = (np.array(qpos, float), np.array(qvel, float), np.array(act, float))
+    mujoco.mj_resetData(m, d)  # no warm start left from earlier calls: the same answer every time
 
     def rate(dq, v, a):
         d.qpos[:] = base[0]
@@ -82,12 +83,11 @@ def jacobian(m, qpos, qvel, act, ctrl) -> np.ndarray:
     scale = np.concatenate([np.abs(base[0]) if m.nq == nv else np.ones(nv), np.abs(z[nv:])])
     for i in range(n):
         h = _EPS * max(1.0, scale[i])
-        cols = []
-        for sign in (1.0, -1.0):
-            zz = z.copy()
-            zz[i] += sign * h
-            cols.append(rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:]))
-        A[nv:, i] = (cols[0] - cols[1]) / (2 * h)
+        zz = z.copy()
+        zz[i] += h
+        up = rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:])
+        zz[i] -= 2 * h
+        A[nv:, i] = (up - rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:])) / (2 * h)
     return A
 
 
@@ -96,32 +96,36 @@ def _rk4(z):
 
 
 class StepLimit:
-    """The stability of one MuJoCo model at one state and input, for steps h of its integrator."""
+    """The stability of one MuJoCo model ``m`` (its integrator) at one state and input, for steps h.
 
-    def __init__(self, m, qpos, qvel, act, ctrl):
+    ``d`` is scratch data of ``m`` for the Jacobian (mj_forward does not depend on the step or the
+    integrator, so any model of the same physics serves)."""
+
+    def __init__(self, m, d, qpos, qvel, act, ctrl):
+        self.model = m
         self.state = (np.array(qpos, float), np.array(qvel, float), np.array(act, float), np.array(ctrl, float))
-        self.A = jacobian(m, *self.state)
-        self.finite = bool(np.isfinite(self.A).all())
-        if not self.finite:  # no modes to speak of: the caller says so
-            self.A = np.zeros_like(self.A)
-        self.eigenvalues, vectors = np.linalg.eig(self.A)
+        A = jacobian(m, d, *self.state)
+        self.finite = bool(np.isfinite(A).all())
+        self.A = A if self.finite else np.zeros_like(A)  # no modes to speak of: the caller says so
+        self.eigenvalues = np.linalg.eigvals(self.A)
         lam = self.eigenvalues
         scale = max(1.0, float(np.abs(lam).max(initial=0.0)))
         # modes that grow by themselves (the inverted pendulum, the flung theta-r load): physics, whose
         # growth the integrator need not bound; every other mode must not grow
         self.growing = lam.real > 1e-6 * scale
-        names = coordinate_names(m)
-        k = int(np.argmax(np.abs(lam))) if len(lam) else None
-        if k is None:
-            self.fastest = None
-        else:
-            v = np.abs(vectors[:, k])
-            main = [names[i] for i in np.flatnonzero(v >= 0.5 * v.max())]
-            self.fastest = Mode(complex(lam[k]), tuple(main))
         self.rk4 = m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-        if not self.rk4:
-            self._model = copy.copy(m)
-            self._data = mujoco.MjData(self._model)
+        self._transition_model = None
+
+    @property
+    def fastest(self) -> Mode | None:
+        """The mode of largest |lambda| and the coordinates it mostly moves."""
+        lam, vectors = np.linalg.eig(self.A)
+        if not len(lam):
+            return None
+        k = int(np.argmax(np.abs(lam)))
+        v = np.abs(vectors[:, k])
+        names = coordinate_names(self.model)
+        return Mode(complex(lam[k]), tuple(names[i] for i in np.flatnonzero(v >= 0.5 * v.max())))
 
     def amplification(self, h: float) -> float:
         """How much the fastest-growing mode that should not grow grows in one step h, as the factor's
@@ -135,7 +139,10 @@ class StepLimit:
         return float(mu[k] - 1.0) if len(mu) > k else -1.0
 
     def _transition(self, h: float) -> np.ndarray:
-        m, d = self._model, self._data
+        if self._transition_model is None:
+            m = copy.copy(self.model)
+            self._transition_model = m, mujoco.MjData(m)
+        m, d = self._transition_model
         m.opt.timestep = h
         qpos, qvel, act, ctrl = self.state
         mujoco.mj_resetData(m, d)

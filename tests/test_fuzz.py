@@ -5,6 +5,7 @@ import math
 import time
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -81,7 +82,10 @@ def _shorten(plant, kw) -> dict:
     return kw
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+# derandomize: the same 400 examples on every run (CI is reproducible); no example database on disk
+@pytest.mark.soak
+@settings(max_examples=400, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+          database=None)
 @given(calls())
 def test_any_call_returns_the_physics_or_a_dynmodels_error(call):
     name, preset, params, kw = call
