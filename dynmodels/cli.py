@@ -3,14 +3,52 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import math
 import os
+import signal
 import subprocess
 import sys
 
-from . import check, load, names
-from .errors import DynmodelsError
+from . import check, limits, load, names
+from .errors import DynmodelsError, InputError
 from .plants import plant_class
+from .trajectory import check_output, estimate_bytes
+
+EXIT_INTERRUPTED = 128 + signal.SIGINT  # 130, as a shell reports a command stopped by Ctrl-C
+EXIT_TERMINATED = 128 + signal.SIGTERM  # 143
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE if hasattr(signal, "SIGPIPE") else 1  # 141: `| head` closed stdout
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that every temporary file's cleanup runs (like Ctrl-C)."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+class _Number(float):
+    """A float that remembers how the user wrote it (for messages: ``1e400`` rather than ``inf``)."""
+
+    text = ""
+
+
+def _number(text: str) -> float:
+    try:
+        value = _Number(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    value.text = text
+    return value
+
+
+def _positive(value, flag: str):
+    """``value`` (None passes) a finite number > 0, else InputError naming ``flag``."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise InputError(f"{flag} must be a finite number > 0, got {getattr(value, 'text', '') or value!r}")
+    return value
 
 def _floats(text: str, field: str) -> list[float]:
     try:
@@ -56,22 +94,35 @@ def cmd_check(args) -> int:
     return 1 if failed else 0
 
 def cmd_simulate(args) -> int:
-    if not args.out.lower().endswith((".csv", ".npz")):
-        raise DynmodelsError(f"--out {args.out!r} must end in .csv or .npz")
+    _positive(args.t_final, "--t-final")
+    _positive(args.dt, "--dt")
+    check_output(args.out, (".csv", ".npz"), field="--out")  # a bad path fails before the plant is built
     plant = load(args.name, args.preset, **_params(args.param))
-    kwargs = dict(x0=_floats(args.x0, "--x0") if args.x0 else None, t_final=args.t_final,
-                  u=_floats(args.u, "--u") if args.u else None, dt=args.dt)
+    dt = plant.dt if args.dt is None else args.dt
+    limits.check_size("samples", args.t_final / dt, 8, "shorten --t-final or raise --dt")
+    columns = 1 + len(plant.states) + len(plant.inputs)
+    check_output(args.out, (".csv", ".npz"), estimate_bytes(args.t_final / dt + 1, columns), field="--out")
+    kwargs = dict(x0=_floats(args.x0, "--x0") if args.x0 else None, t_final=float(args.t_final),
+                  u=_floats(args.u, "--u") if args.u else None, dt=None if args.dt is None else float(args.dt))
     traj = plant.reference(**kwargs) if args.reference else plant.simulate(**kwargs)
-    path = traj.save(args.out)
+    path = traj.save(args.out, field="--out")
     print(f"wrote {path}: {len(traj.t)} samples of {', '.join(traj.states)} ({traj.source})")
     return 0
 
-def _size(text: str):
+def _size(text: str, suffix: str | None = None, tour: bool = False):
+    """--size WIDTHxHEIGHT; for ``suffix`` ".mp4" even sides (H.264 in yuv420p; ``tour``: no .gif hint)."""
     try:
         w, h = text.lower().split("x")
-        return int(w), int(h)
+        w, h = int(w), int(h)
     except ValueError:
         raise DynmodelsError(f"--size must be WIDTHxHEIGHT, e.g. 640x480; got {text!r}") from None
+    if not (16 <= w <= 1280 and 16 <= h <= 720):
+        raise InputError(f"--size must be between 16x16 and 1280x720 (the models' offscreen buffer), got {text}")
+    if suffix is not None:
+        from . import render
+
+        render.check_even(w, h, suffix, "--size", gif=not tour)
+    return w, h
 
 def _demo(plant, seconds, x0=None):
     """The default run of a render: the plant's check state and input (every channel excited)."""
@@ -81,13 +132,20 @@ def _demo(plant, seconds, x0=None):
 def cmd_render(args) -> int:
     from . import render
 
-    if not args.out.lower().endswith((".mp4", ".gif")):
-        raise DynmodelsError(f"-o {args.out!r} must end in .mp4 or .gif")
+    _positive(args.seconds, "--seconds")
+    _positive(args.fps, "--fps")
+    check_output(args.out, render.SUFFIXES, field="-o")
+    suffix = os.path.splitext(args.out)[1].lower()
+    size = _size(args.size, suffix)
     plant = load(args.name, args.preset, **_params(args.param))
-    seconds = args.seconds or min(plant.t_final, 10.0)
-    x0, u = _demo(plant, seconds, _floats(args.x0, "--x0") if args.x0 else None)
+    seconds = min(plant.t_final, 10.0) if args.seconds is None else float(args.seconds)
+    fps = float(args.fps)
+    render.check_budget(plant, seconds, fps, size, names=("--seconds", "--fps", "--size"))
+    n_frames = render.frame_count(seconds, fps)
+    check_output(args.out, render.SUFFIXES, render.estimate_bytes(n_frames, *size, suffix), field="-o")
+    x0, u = _demo(plant, render.run_seconds(plant, seconds), _floats(args.x0, "--x0") if args.x0 else None)
     try:
-        images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=args.fps, size=_size(args.size),
+        images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=fps, size=size,
                                camera=args.camera, progress=render.progress_bar())
     except render.RenderError as egl_error:
         if os.environ.get("MUJOCO_GL") != "egl" or "DYNMODELS_GL_FALLBACK" in os.environ:
@@ -97,14 +155,32 @@ def cmd_render(args) -> int:
         if reason is not None:
             raise render.RenderError(f"{egl_error}\nOSMesa, the fallback, failed too: {reason}") from None
         env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa", "DYNMODELS_GL_FALLBACK": "1"}
-        return subprocess.run([sys.executable, "-m", "dynmodels.cli", *(args.argv or sys.argv[1:])], env=env).returncode
-    path = render.write(args.out, images, args.fps)
-    print(f"wrote {path}: {len(images)} frames at {args.fps:g} fps")
+        return _child([sys.executable, "-m", "dynmodels.cli", *(args.argv or sys.argv[1:])], env)
+    path = render.write(args.out, images, fps, field="-o")
+    print(f"wrote {path}: {len(images)} frames at {fps:g} fps")
     return 0
+
+
+def _child(command, env) -> int:
+    """Run ``command`` and return its exit status; interrupted, pass SIGTERM on (the child removes its
+    own temporary file, as this process does) instead of subprocess.run's SIGKILL."""
+    proc = subprocess.Popen(command, env=env)
+    try:
+        return proc.wait()
+    except BaseException:
+        with contextlib.suppress(OSError):
+            proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=30)
+        except BaseException:
+            proc.kill()
+            raise
+        raise
 
 def cmd_plot(args) -> int:
     from . import plot
 
+    check_output(args.out, (".png",), plot.PNG_ESTIMATE, field="-o")
     path = plot.plot(args.name, args.out, args.preset, **_params(args.param))
     print(f"wrote {path}")
     return 0
@@ -112,7 +188,11 @@ def cmd_plot(args) -> int:
 def cmd_tour(args) -> int:
     from . import tour
 
-    return tour.run(args.out, fps=args.fps, size=_size(args.size), seconds=args.seconds)
+    _positive(args.fps, "--fps")
+    _positive(args.seconds, "--seconds")
+    size = _size(args.size, ".mp4", tour=True)
+    tour.prepare_folder(args.out, names(), float(args.fps), size, float(args.seconds), field="--out")
+    return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.seconds))
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__)
@@ -126,10 +206,10 @@ def main(argv=None) -> int:
     p.set_defaults(run=cmd_check)
     p = sub.add_parser("simulate", help="simulate a plant and write its trajectory (.csv or .npz)")
     p.add_argument("name", metavar="NAME")
-    p.add_argument("--t-final", type=float, required=True, help="run length [s]")
+    p.add_argument("--t-final", type=_number, required=True, help="run length [s]")
     p.add_argument("--x0", help="initial state, comma-separated, book order")
     p.add_argument("--u", help="a constant input, comma-separated, book order (default zero)")
-    p.add_argument("--dt", type=float, help="step [s] (default: the model's)")
+    p.add_argument("--dt", type=_number, help="step [s] (default: the model's)")
     p.add_argument("--preset", help="a named parameter set")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     p.add_argument("--reference", action="store_true", help="the book's ODE (scipy) instead of MuJoCo")
@@ -139,8 +219,8 @@ def main(argv=None) -> int:
     p.add_argument("name", metavar="NAME")
     p.add_argument("--preset")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
-    p.add_argument("--seconds", type=float, help="length (default: the plant's run, at most 10 s)")
-    p.add_argument("--fps", type=float, default=30.0)
+    p.add_argument("--seconds", type=_number, help="length (default: the plant's run, at most 10 s)")
+    p.add_argument("--fps", type=_number, default=30.0)
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--camera", help="a camera of the model (default: its first)")
     p.add_argument("--x0", help="initial state, comma-separated, book order")
@@ -154,17 +234,54 @@ def main(argv=None) -> int:
     p.set_defaults(run=cmd_plot)
     p = sub.add_parser("tour", help="check every plant, and render and plot each into a gallery")
     p.add_argument("--out", default="renders", help="gallery folder (default renders/)")
-    p.add_argument("--fps", type=float, default=20.0)
+    p.add_argument("--fps", type=_number, default=20.0)
     p.add_argument("--size", default="480x360")
-    p.add_argument("--seconds", type=float, default=6.0, help="video length per plant, at most")
+    p.add_argument("--seconds", type=_number, default=6.0, help="video length per plant, at most")
     p.set_defaults(run=cmd_tour)
     args = parser.parse_args(argv)
     args.argv = argv
+    with _signal_handlers():
+        try:
+            status = args.run(args)
+            sys.stdout.flush()  # a closed pipe (`| head`) shows here, not at exit
+            return status
+        except DynmodelsError as err:
+            print(f"dynmodels {args.command}: error: {err}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:  # Ctrl-C: every temporary file is gone (atomic_path); no traceback
+            return EXIT_INTERRUPTED
+        except _Terminated:
+            return EXIT_TERMINATED
+        except BrokenPipeError:
+            _silence_stdout()
+            return EXIT_BROKEN_PIPE
+
+
+@contextlib.contextmanager
+def _signal_handlers():
+    """SIGTERM raises _Terminated in the main thread for the command's duration (the previous handler is
+    restored after), so that cleanups run; elsewhere (a thread) nothing changes."""
     try:
-        return args.run(args)
-    except DynmodelsError as err:
-        print(f"dynmodels {args.command}: error: {err}", file=sys.stderr)
-        return 2
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: signals cannot be handled here
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """After a BrokenPipeError: point stdout at /dev/null, so that the interpreter's last flush at exit
+    does not print "Exception ignored ... BrokenPipeError"."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # stdout is no file (a test's capture)
+        pass
+
 
 if __name__ == "__main__":
     sys.exit(main())

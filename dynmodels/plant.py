@@ -15,7 +15,7 @@ from typing import ClassVar, Mapping
 import mujoco
 import numpy as np
 
-from . import plugins, sim
+from . import mjwarn, plugins, sim
 from . import reference as _reference
 from .errors import InputError, ParameterError, SimulationError
 from .inputs import state_vector, time_grid
@@ -341,11 +341,12 @@ class MujocoPlant(Plant):
         up to 1e6 model steps is unstable. ``simulate`` refuses a longer first step."""
         x0, u0 = self._operating_point(self.x0 if x0 is None else x0, u)
         self.check_state(x0)
-        limit = sim.step_limit(self, self.model_for(None, integrator), x0, u0)
-        if not limit.finite:
-            raise SimulationError(f"{self.name}: MuJoCo's derivatives at x0 are not finite; no step is stable",
-                                  0.0, x0)
-        return limit.largest_stable_step(self.dt)
+        with mjwarn.capture():
+            limit = sim.step_limit(self, self.model_for(None, integrator), x0, u0)
+            if not limit.finite:
+                raise SimulationError(f"{self.name}: MuJoCo's derivatives at x0 are not finite; no step is "
+                                      f"stable", 0.0, x0)
+            return limit.largest_stable_step(self.dt)
 
     def _mujoco_rhs(self, x, u):
         return sim.mujoco_rhs(self, x, u)

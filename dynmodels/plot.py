@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from .errors import InputError
 from .plant import MujocoPlant, OdePlant, Plant
-from .trajectory import Trajectory, write_atomic
+from .trajectory import Trajectory, check_output, write_atomic
 
 DPI = 100
 ERROR_FLOOR = 1e-17  # |error| below this (exact zeros: a state copied from x0) is drawn at the floor
@@ -202,16 +202,13 @@ def exercise_1_5(preset: str | None = None, **params) -> Figure:
 
 
 # --- files ------------------------------------------------------------------------------------------
+PNG_ESTIMATE = 16_000  # at least about the bytes of a figure's PNG (the gallery's: 45-180 kB)
+
+
 def _png_path(path) -> Path:
-    try:
-        path = Path(path)
-    except TypeError:
-        raise InputError(f"output file must be a path ending in .png, got {path!r}") from None
-    if path.suffix.lower() != ".png":
-        raise InputError(f"output file {str(path)!r} must end in .png")
-    if not path.parent.is_dir():
-        raise InputError(f"output file {str(path)!r}: its directory {str(path.parent)!r} does not exist")
-    return path
+    """``path`` checked before any drawing (``check_output``): ends in .png, its directory exists, a file
+    fits there (not a read-only or full file system)."""
+    return check_output(path, (".png",), PNG_ESTIMATE)
 
 
 def _close(fig: Figure) -> None:

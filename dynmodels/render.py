@@ -18,11 +18,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .errors import DynmodelsError, InputError
+from . import limits, mjwarn
+from .errors import DynmodelsError, InputError, SimulationError
 from .inputs import prepare
 from .plant import MujocoPlant
 from .sim import _set_state, step
-from .trajectory import atomic_path
+from .trajectory import atomic_path, check_output
+
+SUFFIXES = (".mp4", ".gif")
 
 
 class RenderError(DynmodelsError, RuntimeError):
@@ -50,31 +53,76 @@ def probe(backend: str) -> str | None:
 
 
 def check_video_args(fps, size, seconds=None):
+    """Checked (fps, width, height); ``seconds`` (None: the plant's) a finite number > 0."""
     try:
         fps = float(fps)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"fps must be a number of frames per second, got {fps!r}") from None
+    try:
         width, height = (int(v) for v in size)
-    except (TypeError, ValueError):
-        raise InputError(f"fps must be a number and size (width, height) two integers; got {fps!r}, {size!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"size must be (width, height), two integers; got {size!r}") from None
     if not (np.isfinite(fps) and fps > 0):
-        raise InputError(f"fps must be > 0, got {fps!r}")
+        raise InputError(f"fps must be a finite number > 0, got {fps!r}")
     if not (16 <= width <= 1280 and 16 <= height <= 720):
         raise InputError(f"size must be between 16x16 and 1280x720 (the models' offscreen buffer), got "
                          f"{width}x{height}")
-    if seconds is not None and not (np.isfinite(float(seconds)) and float(seconds) > 0):
-        raise InputError(f"seconds must be > 0, got {seconds!r}")
+    if seconds is not None:
+        try:
+            ok = np.isfinite(float(seconds)) and float(seconds) > 0
+        except (TypeError, ValueError, OverflowError):
+            ok = False
+        if not ok:
+            raise InputError(f"seconds (the video's length) must be a finite number > 0, got {seconds!r}")
     return fps, width, height
 
 
+def frame_count(seconds: float, fps: float) -> float:
+    """The number of frames of a video of ``seconds`` at ``fps``: round(seconds * fps) + 1 (a float:
+    inf where the product overflows)."""
+    n = float(seconds) * float(fps)
+    return float(round(n)) + 1 if np.isfinite(n) else n
+
+
+def run_seconds(plant, seconds: float) -> float:
+    """The length of a MuJoCo plant's rendered run: ``seconds`` rounded to whole steps of the model's
+    dt (at least one), so that every step is a full step, as in ``simulate``. Build an input array for
+    ``frames`` on ``plant.grid(run_seconds(plant, seconds))``."""
+    if not isinstance(plant, MujocoPlant):
+        return float(seconds)
+    return max(1, round(float(seconds) / plant.dt)) * plant.dt
+
+
+def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size")) -> None:
+    """Raise InputError, before any work, when the frames (frames x height x width x 3 bytes, held in
+    memory until the file is written) or the run's steps (a float64 of time and of each input a step)
+    would exceed the cap of ``dynmodels.limits``, giving their number and the memory they would take.
+    ``names``: what the message calls seconds, fps and size (the CLI: --seconds, --fps, --size)."""
+    width, height = size
+    length, rate, pixels = names
+    limits.check_size("frames", frame_count(seconds, fps), width * height * 3,
+                      f"shorten {length}, or lower {rate} or {pixels}")
+    if isinstance(plant, MujocoPlant):
+        limits.check_size("steps", float(seconds) / plant.dt, 8 * (1 + len(plant.inputs)), f"shorten {length}")
+
+
 def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None):
-    """The video frames (H, W, 3) uint8 of a run of ``plant``: the same held input as ``simulate``."""
+    """The video frames (H, W, 3) uint8 of a run of ``plant``: the same held input as ``simulate``.
+    A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work."""
     fps, width, height = check_video_args(fps, size, seconds)
     seconds = plant.t_final if seconds is None else float(seconds)
+    check_budget(plant, seconds, fps, (width, height))
     if not isinstance(plant, MujocoPlant):
         from . import plot
 
+        n_frames = frame_count(seconds, fps)
+        if n_frames > plot.MAX_FRAMES:
+            raise InputError(f"seconds * fps = {seconds:g} * {fps:g} gives {n_frames:.6g} frames, more than "
+                             f"{plot.MAX_FRAMES} (an animated plot's frames are held in memory); lower fps "
+                             f"or seconds")
         return plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps, size=(width, height))
     dt = plant.dt
-    x0, t, dt, held = prepare(plant, x0, round(seconds / dt) * dt, u, dt, 0.0)
+    x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, dt, 0.0)
     m = copy.copy(plant.model)  # the stepper's pole colours change per frame
     cam = -1
     if camera is not None:
@@ -91,19 +139,25 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         renderer = mujoco.Renderer(m, height, width)
     except Exception as err:  # the GL backends raise their own types
         raise _gl_error(err) from err
-    n_frames = int(round(seconds * fps)) + 1
+    n_frames = int(frame_count(seconds, fps))
     out, k, x = [], 0, x0
-    with renderer:
-        for j in range(n_frames):
-            target = min(len(t) - 1, int(round(j / fps / dt)))
-            while k < target:
-                _, x = step(plant, m, d, held, k, t, x, dt)  # the same steps as simulate's
-                k += 1
-            _decorate(plant, m, d)
-            renderer.update_scene(d, camera=cam)
-            out.append(renderer.render().copy())
-            if progress:
-                progress(j + 1, n_frames)
+    with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
+        try:
+            for j in range(n_frames):
+                target = min(len(t) - 1, int(round(j / fps / dt)))
+                while k < target:
+                    _, x = step(plant, m, d, held, k, t, x, dt)  # the same steps as simulate's
+                    k += 1
+                _decorate(plant, m, d)
+                renderer.update_scene(d, camera=cam)
+                out.append(renderer.render().copy())
+                if progress:
+                    progress(j + 1, n_frames)
+        except SimulationError as err:
+            said = log.describe()
+            if not said or said in str(err):
+                raise
+            raise SimulationError(f"{err}; {said}", err.time, err.state) from err
     return out
 
 
@@ -121,20 +175,40 @@ def _decorate(plant, m, d):
             m.geom_rgba[g] = rgba if sign > 0 else rgba[2::-1] + [1]
 
 
-def write(path, images, fps) -> Path:
-    """Write an .mp4 or .gif with mediapy, to a temporary name and then renamed: whole or not at all."""
+def estimate_bytes(n_frames: float, width: int, height: int, suffix: str) -> float:
+    """At least about how large a video file is (for the check before a render): 1/4000 of the raw
+    frames for an H.264 MP4 (measured: the gallery's 480x360 MP4s of 121 frames, 63 MB raw, are 14-103
+    kB, 1/4500 to 1/600), 1/100 for a GIF (a 161x121 one of 11 frames: 1/55)."""
+    raw = float(n_frames) * width * height * 3
+    return raw / (100 if str(suffix).lower() == ".gif" else 4000) + 4096
+
+
+def check_even(width: int, height: int, suffix: str, what: str = "size", gif: bool = True) -> None:
+    """An MP4 is H.264 in yuv420p (the pixel format every common player opens), whose chroma is
+    subsampled 2x2: its width and height must be even. (mediapy would fall back to yuv444p, which
+    QuickTime, browsers and Windows' player refuse.)"""
+    if str(suffix).lower() == ".mp4" and (width % 2 or height % 2):
+        raise InputError(f"{what} {width}x{height}: an MP4 (H.264 in yuv420p, the format common players "
+                         f"open) needs an even width and height; use e.g. {width + width % 2}x"
+                         f"{height + height % 2}" + (", or write a .gif" if gif else ""))
+
+
+def write(path, images, fps, *, field: str = "output file") -> Path:
+    """Write an .mp4 (H.264, yuv420p: even sizes only) or .gif with mediapy, to a temporary name and
+    then renamed: whole or not at all. The path is checked first (``check_output``)."""
     import imageio_ffmpeg
     import mediapy
 
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in (".mp4", ".gif"):
-        raise InputError(f"output file {str(path)!r} must end in .mp4 or .gif")
-    if not images:
-        raise InputError("no frames to write")
+    shape = np.shape(images[0]) if len(images) else (0, 0)
+    suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
+    path = check_output(path, SUFFIXES, estimate_bytes(len(images), shape[1], shape[0], suffix), field=field)
+    if not len(images):
+        raise InputError("images must hold at least one frame, got none")
+    check_even(shape[1], shape[0], suffix, "frames of")
     mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
-    with atomic_path(path) as tmp:
-        mediapy.write_video(tmp, images, fps=fps, **({"codec": "gif"} if suffix == ".gif" else {}))
+    codec = {"codec": "gif"} if suffix == ".gif" else {"codec": "h264", "encoded_format": "yuv420p"}
+    with atomic_path(path, field) as tmp:
+        mediapy.write_video(tmp, images, fps=fps, **codec)
     return path
 
 

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from . import stability
+from . import mjwarn, stability
 from .errors import InputError, SimulationError
 from .inputs import prepare, step_count
 from .trajectory import Trajectory
@@ -54,7 +54,8 @@ def mujoco_rhs(plant, x, u) -> np.ndarray:
     d = scratch(plant)
     mujoco.mj_resetData(m, d)
     _set_state(plant, d, x, u)
-    mujoco.mj_forward(m, d)
+    with mjwarn.capture():
+        mujoco.mj_forward(m, d)
     return plant.rate_from_mujoco(d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.qacc.copy(), d.act_dot.copy())
 
 
@@ -67,9 +68,11 @@ def _warning(data) -> str | None:
 
 
 def _fail(plant, what: str, t: float, x: np.ndarray, dt: float):
+    log = mjwarn.current()
+    said = log.describe() if log else ""
     raise SimulationError(f"{plant.name}: MuJoCo {what} in the step starting at t = {t:.6g} s "
-                          f"(state {_state_text(plant, x)}); the run is unstable at dt = {dt:g} s: reduce dt or check "
-                          f"the parameters", t, x)
+                          f"(state {_state_text(plant, x)}); the run is unstable at dt = {dt:g} s: reduce dt "
+                          f"or check the parameters" + (f"; {said}" if said else ""), t, x)
 
 
 def step_limit(plant, m, x0, u0) -> stability.StepLimit:
@@ -130,6 +133,12 @@ def _state_text(plant, x) -> str:
 
 
 def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
+    """A MuJoCo run of ``plant`` (see MujocoPlant.simulate); MuJoCo's own warnings go into the error."""
+    with mjwarn.capture():
+        return _simulate(plant, x0, t_final, u, dt, t0, integrator)
+
+
+def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
     t_final = plant.t_final if t_final is None else t_final
     x0, t, dt, held = prepare(plant, x0, t_final, u, dt, t0)
     _, short = step_count(float(t_final), dt)

@@ -11,14 +11,13 @@ import mediapy
 
 from . import check, load, names, plot, render
 from .plant import MujocoPlant
-from .trajectory import atomic_path, write_atomic
+from .trajectory import OutputError, atomic_path, check_folder, write_atomic
 
 def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=sys.stderr, plants=None) -> int:
     """The whole tour (``plants``: a subset of the names, for a quick look); returns the exit status."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    rows, results = [], []
     plants = names() if plants is None else tuple(plants)
+    out = prepare_folder(out, plants, fps, size, seconds)
+    rows, results = [], []
     for i, name in enumerate(plants, 1):
         t0 = time.perf_counter()
         plant = load(name)
@@ -47,6 +46,21 @@ def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=sys.stderr
     if failed:
         print(f"\n{len(failed)} of {len(results)} checks FAILED", file=stream)
     return 1 if failed else 0
+
+def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder") -> Path:
+    """The gallery folder, checked before any work and then created: the video arguments (an MP4 needs
+    an even size), the folder (not a file, on a writable file system with room for the gallery)."""
+    fps, width, height = render.check_video_args(fps, size, seconds)
+    render.check_even(width, height, ".mp4", gif=False)
+    frames = render.frame_count(seconds, fps)
+    estimate = len(plants) * (render.estimate_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE)
+    out = check_folder(out, estimate, field=field)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise OutputError(f"{field} {str(out)!r} cannot be created: {err.strerror or err}", err.errno) from None
+    return out
+
 
 def _gallery(out: Path, rows) -> None:
     lines = ["# dynmodels gallery", "",

@@ -83,7 +83,8 @@ def test_simulate_failed_run_keeps_no_file(tmp_path, capsys):
     out = tmp_path / "run.npz"
     assert cli.main(["simulate", "quarter_car", "--t-final", "20", "--dt", "0.05", "--x0", "0.01,0,0,0",
                      "--out", str(out)]) == 2
-    assert "unstable" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "unstable" in err or "stability limit" in err  # MuJoCo's warning, or the step check before it
     assert os.listdir(tmp_path) == []
 
 
@@ -91,3 +92,45 @@ def test_console_script_runs():
     exe = os.path.join(os.path.dirname(sys.executable), "dynmodels")
     done = subprocess.run([exe, "list"], capture_output=True, text=True, check=True)
     assert "pendulum" in done.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--t-final", "1e400"], "--t-final must be a finite number > 0, got '1e400'"),
+    (["--t-final", "inf"], "--t-final must be a finite number > 0, got 'inf'"),
+    (["--t-final", "nan"], "--t-final must be a finite number > 0, got 'nan'"),
+    (["--t-final", "-1"], "--t-final must be a finite number > 0, got '-1'"),
+    (["--t-final", "1", "--dt", "1e400"], "--dt must be a finite number > 0, got '1e400'"),
+    (["--t-final", "1", "--dt", "nan"], "--dt must be a finite number > 0, got 'nan'"),
+    (["--t-final", "1e12"], "shorten --t-final or raise --dt"),
+])
+def test_simulate_huge_and_non_finite_numbers(tmp_path, capsys, args, message):
+    out = tmp_path / "run.csv"
+    assert cli.main(["simulate", "pendulum", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dynmodels simulate: error: ") and message in err and err.count("\n") == 1, err
+    assert os.listdir(tmp_path) == []
+
+
+def test_non_numbers_are_argparse_errors_without_traceback(capsys):
+    with pytest.raises(SystemExit) as done:
+        cli.main(["simulate", "pendulum", "--t-final", "soon", "--out", "x.csv"])
+    assert done.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --t-final: must be a number, got 'soon'" in err and "Traceback" not in err
+
+
+def test_console_one_line_error_and_status_2(tmp_path):
+    exe = os.path.join(os.path.dirname(sys.executable), "dynmodels")
+    done = subprocess.run([exe, "simulate", "pendulum", "--t-final", "1e400", "--out", str(tmp_path / "r.csv")],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr == "dynmodels simulate: error: --t-final must be a finite number > 0, got '1e400'\n"
+
+
+def test_main_restores_the_sigterm_handler(tmp_path, capsys):
+    import signal
+
+    before = signal.getsignal(signal.SIGTERM)
+    assert cli.main(["list"]) == 0
+    assert cli.main(["simulate", "pendulum", "--t-final", "nan", "--out", str(tmp_path / "r.csv")]) == 2
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -38,7 +38,7 @@ def test_bad_arguments():
     p = dynmodels.load("pendulum")
     with pytest.raises(dynmodels.InputError, match="camera must be one of"):
         render.frames(p, seconds=0.1, camera="nope")
-    with pytest.raises(dynmodels.InputError, match="fps must be > 0"):
+    with pytest.raises(dynmodels.InputError, match="fps must be a finite number > 0"):
         render.frames(p, seconds=0.1, fps=0)
     with pytest.raises(dynmodels.InputError, match="size must be between"):
         render.frames(p, seconds=0.1, size=(4000, 10))
@@ -102,3 +102,89 @@ def test_cli_falls_back_to_osmesa_or_names_both(tmp_path, capsys, monkeypatch):
         err = capsys.readouterr().err
         assert status == 2 and "MUJOCO_GL='egl'" in err and "OSMesa, the fallback, failed too" in err
         assert not out.exists()
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "1e400"])
+def test_cli_seconds_must_be_positive_and_finite(tmp_path, capsys, value):
+    """--seconds 0 used to render the 10 s default silently; now it is refused, and the message says
+    --seconds (never t_final)."""
+    assert cli.main(["render", "pendulum", "--seconds", value, "-o", str(tmp_path / "p.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"dynmodels render: error: --seconds must be a finite number > 0, got '{value}'\n"
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("value", ["0", "nan", "1e400"])
+def test_cli_fps_must_be_positive_and_finite(tmp_path, capsys, value):
+    assert cli.main(["render", "pendulum", "--fps", value, "-o", str(tmp_path / "p.mp4")]) == 2
+    assert f"--fps must be a finite number > 0, got '{value}'" in capsys.readouterr().err
+
+
+def test_a_huge_render_fails_at_once_with_its_frames_and_memory(tmp_path, capsys):
+    import time
+
+    t0 = time.perf_counter()
+    assert cli.main(["render", "pendulum", "--seconds", "1e6", "-o", str(tmp_path / "a.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert time.perf_counter() - t0 < 10  # no run, no frames: at once
+    assert "3e+07 frames" in err and "GB of memory" in err and "DYNMODELS_MAX_RUN_BYTES" in err
+    assert "shorten --seconds" in err and "t_final" not in err and err.count("\n") == 1
+    with pytest.raises(dynmodels.InputError, match=r"3e\+07 frames .* shorten seconds"):
+        render.frames(dynmodels.load("pendulum"), seconds=1e6)
+    with pytest.raises(dynmodels.InputError, match=r"frames .* shorten seconds"):
+        render.frames(dynmodels.load("two_tank"), seconds=1e6)  # an animated plot, checked the same way
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_frame_cap_is_configurable(monkeypatch):
+    from dynmodels import limits
+
+    p = dynmodels.load("pendulum")
+    monkeypatch.setenv(limits.ENV, "1e6")  # 31 frames of 160x120 are 1.8 MB
+    with pytest.raises(dynmodels.InputError, match=r"31 frames and about 0.00179 GB .* cap of 0.001 GB"):
+        render.frames(p, seconds=1.0, fps=30, size=(160, 120))
+    assert len(render.frames(p, seconds=1.0, fps=10, size=(160, 120))) == 11  # 0.63 MB fits
+    monkeypatch.delenv(limits.ENV)
+    limits.set_max_run_bytes(1e6)
+    try:
+        with pytest.raises(dynmodels.InputError, match="frames"):
+            render.frames(p, seconds=1.0, fps=30, size=(160, 120))
+    finally:
+        limits.set_max_run_bytes(None)
+
+
+def test_short_seconds_never_mention_t_final(tmp_path):
+    """A video shorter than one step of the model still runs one step (no 't_final must be > 0')."""
+    images = render.frames(dynmodels.load("pendulum"), seconds=0.001, fps=10, size=(32, 32))
+    assert len(images) == 1
+
+
+def _stream(path):
+    import subprocess
+
+    import imageio_ffmpeg
+
+    done = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)],
+                          capture_output=True, text=True)
+    return next(line for line in done.stderr.splitlines() if "Video:" in line)
+
+
+def test_odd_sizes_mp4_refused_gif_written(tmp_path, capsys):
+    assert cli.main(["render", "pendulum", "--seconds", "0.2", "--fps", "5", "--size", "161x121",
+                     "-o", str(tmp_path / "odd.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert "--size 161x121: an MP4 (H.264 in yuv420p" in err and "even" in err and "162x122" in err
+    with pytest.raises(dynmodels.InputError, match="even width and height"):
+        render.write(tmp_path / "odd.mp4", [np.zeros((121, 161, 3), np.uint8)] * 2, 5)
+    assert os.listdir(tmp_path) == []
+    assert cli.main(["render", "pendulum", "--seconds", "0.2", "--fps", "5", "--size", "161x121",
+                     "-o", str(tmp_path / "odd.gif")]) == 0
+    assert "161x121" in _stream(tmp_path / "odd.gif")
+
+
+def test_every_mp4_is_h264_yuv420p(tmp_path):
+    """What common players (browsers, QuickTime, Windows) open: H.264 in yuv420p."""
+    for name in ("cartpole", "two_tank"):  # MuJoCo's renderer and the animated plot
+        images = render.frames(dynmodels.load(name), seconds=0.4, fps=5, size=(64, 48))
+        stream = _stream(render.write(tmp_path / f"{name}.mp4", images, 5))
+        assert "h264" in stream and "yuv420p" in stream and "64x48" in stream, stream
