@@ -56,6 +56,9 @@ class Plant:
     outputs: ClassVar[tuple[str, ...] | None] = None  # the book's output states, where it names some
     t_final: ClassVar[float] = 10.0
     dt: ClassVar[float] = 0.01  # default step; a MuJoCo plant's comes from its MJCF <option timestep>
+    # |x| beyond it in a scipy run raises SimulationError (dynmodels.reference): products of states
+    # (the populations' x_i x_j) overflow float64 near 1e154.
+    state_limit: ClassVar[float] = 1e150
 
     # Cross-check settings (see dynmodels.check): half-widths of the random states and inputs of the
     # derivative check, and the run of the trajectory check.
@@ -109,11 +112,12 @@ class Plant:
     def check_state(self, x: np.ndarray) -> None:
         """Raise InputError for an initial state outside the model's domain (a negative population)."""
 
-    def bound_violation(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> tuple[int, str] | None:
-        """The first sample k of a finished run that breaks a bound the physics guarantees, and why
-        (the stepper's currents cannot exceed what the voltages drive): None when the run keeps them.
-        A plant that can state such a bound overrides this; the run then raises SimulationError."""
-        return None
+    def check_run(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The states x of a finished run (simulate or reference) against what the physics guarantees:
+        a plant that can state a bound raises SimulationError where a run breaks it (the stepper's
+        currents cannot exceed what the voltages drive; the two tanks' levels stay >= 0), and may return
+        x with rounding noise moved back onto the boundary. Default: x as it is."""
+        return x
 
     def bytes_per_step(self) -> int:
         """The memory one step of a run takes (states, held inputs, their copies), for dynmodels.limits."""
@@ -358,14 +362,10 @@ class OdePlant(Plant):
     (``exact_step``), else the tight DOP853 reference.
 
     ``solver`` is the simulation's scipy method and tolerances; ``coordinates(x0)`` may return (to,
-    back, rhs) to integrate in other coordinates (log x keeps populations positive). ``state_limit``
-    bounds |x| in every run (see dynmodels.reference): beyond it the run raises SimulationError.
+    back, rhs) to integrate in other coordinates (log x keeps populations positive).
     """
 
     solver: ClassVar[dict] = {"method": "LSODA", "rtol": 1e-10, "atol": 1e-12}
-    # Products of states (the populations' x_i x_j) overflow float64 near 1e154; a plant whose f is
-    # linear may allow more.
-    state_limit: ClassVar[float] = 1e150
 
     def coordinates(self, x0: np.ndarray):
         return None
@@ -377,12 +377,6 @@ class OdePlant(Plant):
     @property
     def has_closed_form(self) -> bool:
         return type(self).exact_step is not OdePlant.exact_step
-
-    def check_run(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The states x of a finished run (simulate or reference) against a domain the physics keeps:
-        a plant may return them with rounding noise moved back onto the boundary, or raise
-        SimulationError where the model leaves the domain (the two tanks' levels >= 0). Default: x."""
-        return x
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
         if integrator is not None:

@@ -182,19 +182,10 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
             mujoco.mj_getState(m, d, rows[k + 1], _STATE)
         qpos, qvel, act = _split(m, rows)
     _recheck(plant, m, t, x, u_held)
-    _check_bounds(plant, t, x, u_held)
+    x = plant.check_run(t, x, u_held)
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "mujoco",
                       {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(plant.params),
                        "preset": plant.preset}, plant.signals(qpos, qvel, act))
-
-
-def _check_bounds(plant, t, x, u):
-    """The plant's own run-time bounds (the stepper's currents): a violation is numerical garbage."""
-    found = plant.bound_violation(t, x, u)
-    if found is not None:
-        k, why = found
-        raise SimulationError(f"{plant.name}: the run left what the physics allows at t = {t[k]:.6g} s: {why}; "
-                              f"the step dt = {t[1] - t[0]:g} s is too coarse for this run", float(t[k]), x[k])
 
 
 def step(plant, m, d, held, k, t, x, dt=None):  # dt: unused, the step is m's timestep

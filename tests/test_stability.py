@@ -70,7 +70,7 @@ def test_stepper_coarse_step_is_refused(dt):
         mp.setattr(sim, "check_step", lambda *a, **k: None)  # without the step check: the current bound
         with pytest.raises(SimulationError, match=r"\|i_a\| = .* A exceeds the 1.2 A that the phase voltage"):
             p.simulate(t_final=0.03, dt=dt, u=[12, 0])
-        mp.setattr(type(p), "bound_violation", lambda *a: None)  # without either: garbage, silently
+        mp.setattr(type(p), "check_run", lambda self, t, x, u: x)  # without either: garbage, silently
         try:
             assert np.abs(p.simulate(t_final=0.03, dt=dt, u=[12, 0])["i_a"]).max() > 20  # against 1.2 A
         except SimulationError as err:  # or MuJoCo notices the overflow
@@ -89,8 +89,9 @@ def test_stepper_currents_are_bounded_by_the_voltages():
     """The run-time bound: |i| <= max(|i0|, (|v| + K_b |omega|) / R) holds on every normal run."""
     p = dynmodels.load("stepper")
     run = p.run_steps(20, 100.0)
-    assert p.bound_violation(run.t, run.x, run.u) is None
+    assert p.check_run(run.t, run.x, run.u) is run.x
     forged = run.x.copy()
     forged[50, 2] = 3.0  # 3 A from 5 V over 10 ohm
-    k, why = p.bound_violation(run.t, forged, run.u)
-    assert k == 50 and "i_a" in why
+    with pytest.raises(SimulationError, match=r"at t = 0.0025 s: \|i_a\| = 3 A exceeds the 0.5 A") as err:
+        p.check_run(run.t, forged, run.u)
+    assert err.value.time == run.t[49]

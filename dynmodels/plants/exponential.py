@@ -10,7 +10,9 @@ this plant is the logistic one without crowding (K -> infinity). Any r is allowe
 is one unit of population, t in years. Its own check: the decay at -|r| over 50 yr, down to 4e-16 of x0,
 stays positive and exact relative to x (which the absolute trajectory check cannot see).
 
-Integrated in log coordinates (see ``dynmodels.population``).
+Integrated in log coordinates (see ``dynmodels.population``). A fast growth (r = 200 over the default
+5 yr would reach e^1000) raises SimulationError when x passes the state limit 1e150 (OdePlant.state_limit)
+in ``simulate`` and in the closed form alike, instead of returning inf.
 """
 
 import numpy as np

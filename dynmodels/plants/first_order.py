@@ -4,7 +4,9 @@
 
 The book uses it to illustrate the axioms of a dynamical system (Section 1.3) and gives no number for a;
 a = -1 1/s (a unit time constant) is chosen. It is not a rigid body: scipy integrates it, and the check
-compares against the closed form.
+compares against the closed form. With a > 0 the state grows as e^{a t}: a run raises SimulationError
+when |x| passes the state limit 1e150 (OdePlant.state_limit), in ``simulate`` and in the closed form,
+instead of returning inf.
 """
 
 import numpy as np

@@ -25,7 +25,7 @@ torque per phase at the rated 0.5 A), rotor inertia I = 1e-6 kg m^2, viscous fri
 import numpy as np
 
 from ..check import CheckResult
-from ..errors import InputError
+from ..errors import InputError, SimulationError
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -101,23 +101,27 @@ class Stepper(MujocoPlant):
         p = self.params
         return 0.5 * p["I"] * x[1] ** 2 + 0.5 * p["L"] * (x[2] ** 2 + x[3] ** 2)
 
-    def bound_violation(self, t, x, u):
+    def check_run(self, t, x, u):
         """A phase current obeys L di/dt = v - R i + e with |e| <= K_b |omega|, so |i| never exceeds the
         larger of |i(0)| and the largest (|v| + K_b |omega|) / R so far; a run beyond it (by 1 %, far above
-        RK4's error at a stable step) is numerical garbage. No bound without resistance (``lossless``)."""
+        RK4's error at a stable step) is numerical garbage: SimulationError. No bound without resistance
+        (``lossless``)."""
         R, Kb = self.params["R"], self.params["K_b"]
         if R == 0 or len(u) == 0:
-            return None
+            return x
         speed = np.maximum(np.abs(x[:-1, 1:2]), np.abs(x[1:, 1:2]))  # the back emf within each step
         drive = (np.abs(u) + Kb * speed) / R  # (N, 2): what each step can drive
         bound = np.maximum(np.abs(x[0, 2:4]), np.maximum.accumulate(drive, axis=0))
         slack = 1e-6 * (np.abs(x[0, 2:4]).max() + np.abs(u).max() / R) + 1e-12  # for omega's peak in a step
         excess = np.abs(x[1:, 2:4]) > 1.01 * bound + slack
         if not excess.any():
-            return None
-        k, j = np.argwhere(excess)[0]
-        return int(k + 1), (f"|{self.states[2 + j]}| = {abs(x[k + 1, 2 + j]):.4g} A exceeds the {bound[k, j]:.4g} A "
-                            f"that the phase voltage and the back emf can drive through R = {R:g} ohm")
+            return x
+        k, j = (int(v) for v in np.argwhere(excess)[0])
+        raise SimulationError(
+            f"{self.name}: the run left what the physics allows at t = {t[k + 1]:.6g} s: |{self.states[2 + j]}| "
+            f"= {abs(x[k + 1, 2 + j]):.4g} A exceeds the {bound[k, j]:.4g} A that the phase voltage and the "
+            f"back emf can drive through R = {R:g} ohm; the step dt = {t[1] - t[0]:g} s is too coarse for "
+            f"this run", float(t[k]), x[k].copy())
 
     def check_x0(self):
         # spinning at 20 rad/s with currents flowing: energy to trade between rotor and windings

@@ -20,14 +20,27 @@ equations gives Q_i = A1 s H1 + A2 s H2 + H2/R2; and H2 = R2 Q_o. Hence
 with DC gain 1 (at rest all the water pumped in flows out) and the steady state h2 = R2 q_i,
 h1 = (R1 + R2) q_i. The model is linear: its closed form over a step with q_i held is the exact
 zero-order hold, exp([[A, B], [0, 0]] h), which is the reference; ``simulate`` is scipy LSODA.
+
+Levels are never negative, and no run reports one. A negative x0 is refused (InputError). The system is
+positive: A has nonnegative off-diagonal entries and B >= 0, so from h >= 0 with q_i >= 0 the levels
+stay >= 0 exactly. What LSODA returns near an empty tank is that up to its absolute tolerance (atol
+1e-12 m: a draining run from (1, 0.5) m reaches -1.0e-13 m after a few hours), so a level in
+[-LEVEL_NOISE, 0), LEVEL_NOISE = 1e-9 m (10^4 times that), is returned as 0. A negative q_i is allowed:
+the pump run backwards, drawing water out of tank 1. The model has no dry-tank switch, so when that
+would take a level below 0 (below -LEVEL_NOISE) the run raises SimulationError, naming the level, the
+time and q_i: a tank cannot hold negative water.
 """
 
 import numpy as np
 from scipy.linalg import expm
 
 from ..check import CheckResult
+from ..errors import InputError, SimulationError
 from ..params import Param
 from ..plant import OdePlant
+
+# A level in [-LEVEL_NOISE, 0) is the solver's rounding near an empty tank and is returned as 0 (m).
+LEVEL_NOISE = 1e-9
 
 
 class TwoTank(OdePlant):
@@ -64,6 +77,31 @@ class TwoTank(OdePlant):
         (A1, A2), R1, R2 = self.areas, self.params["R1"], self.params["R2"]
         q = (x[0] - x[1]) / R1
         return np.array([(u[0] - q) / A1, (q - x[1] / R2) / A2])
+
+    def check_state(self, x):
+        if (x < 0).any():
+            i = int(np.argmax(x < 0))
+            raise InputError(f"x0 must be >= 0 (water levels in m) for the states {self.states}; "
+                             f"{self.states[i]} = {float(x[i])!r}")
+
+    def check_run(self, t, x, u):
+        """Levels >= 0: rounding noise in [-LEVEL_NOISE, 0) is returned as 0; a level below that (a
+        tank emptied by a negative q_i) raises SimulationError."""
+        low = x < 0
+        if not low.any():
+            return x
+        dry = x < -LEVEL_NOISE
+        if dry.any():
+            k, i = (int(v) for v in np.argwhere(dry)[0])
+            raise SimulationError(
+                f"{self.name}: {self.states[i]} = {float(x[k, i]):.6g} m < 0 at t = {t[k]:.6g} s: tank {i + 1} "
+                f"ran dry during the step from t = {t[k - 1]:.6g} s (h1 = {x[k - 1, 0]:.6g} m, h2 = "
+                f"{x[k - 1, 1]:.6g} m, q_i = {float(u[k - 1, 0]):.6g} m^3/s); a tank cannot hold negative "
+                f"water, and the model has no dry-tank switch: a negative q_i (the pump drawing water "
+                f"out) must stop before tank 1 is empty", float(t[k - 1]), x[k - 1].copy())
+        x = x.copy()
+        x[low] = 0.0
+        return x
 
     def exact_step(self, x, u, h):
         cache = self.__dict__.setdefault("_zoh", {})  # a run has one step length (to rounding): few expm
