@@ -21,6 +21,15 @@ class InputError(DynmodelsError, ValueError):
     """A bad argument to simulate/reference: x0, u, t_final, dt or integrator."""
 
 
+class OutputError(InputError, OSError):
+    """An output file that cannot be written (missing or read-only directory, full file system): the
+    message names the user's path, never the temporary name. An ``OSError`` too, with its ``errno``."""
+
+    def __init__(self, message: str, errno: int | None = None):
+        super().__init__(message)
+        self.errno = errno
+
+
 class SimulationError(DynmodelsError, RuntimeError):
     """MuJoCo warned during a run (instability, bad qacc) or produced non-finite numbers.
 

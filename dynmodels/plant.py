@@ -142,7 +142,8 @@ class Plant:
         return self.x0
 
     def sample(self, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
-        """n random states and inputs for the derivative check, uniform in +-state_box, +-input_box."""
+        """n random states and inputs in the plant's domain (the derivative check's, the soak's), uniform
+        in +-state_box, +-input_box; a plant whose domain is smaller (populations >= 0) overrides it."""
         x = rng.uniform(-1, 1, (n, len(self.states))) * np.asarray(self.state_box)
         u = rng.uniform(-1, 1, (n, len(self.inputs))) * np.asarray(self.input_box)
         return x, u

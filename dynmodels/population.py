@@ -23,6 +23,10 @@ class Population(OdePlant):
     def f(self, t, x, u):
         return x * self.growth(x)
 
+    def sample(self, rng, n):
+        x, u = super().sample(rng, n)
+        return np.abs(x), u  # populations are >= 0: uniform in [0, state_box]
+
     def check_state(self, x):
         if (x < 0).any():
             i = int(np.argmax(x < 0))

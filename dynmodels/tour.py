@@ -11,7 +11,8 @@ import mediapy
 
 from . import check, load, names, plot, render
 from .plant import MujocoPlant
-from .trajectory import OutputError, atomic_path, check_folder, write_atomic
+from .errors import OutputError
+from .trajectory import atomic_path, check_folder, write_atomic
 
 def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=sys.stderr, plants=None) -> int:
     """The whole tour (``plants``: a subset of the names, for a quick look); returns the exit status."""

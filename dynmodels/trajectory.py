@@ -13,16 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DynmodelsError, InputError
-
-
-class OutputError(InputError, OSError):
-    """An output file that cannot be written (missing or read-only directory, full file system): the
-    message names the user's path, never the temporary name. An ``OSError`` too, with its ``errno``."""
-
-    def __init__(self, message: str, errno: int | None = None):
-        super().__init__(message)
-        self.errno = errno
+from .errors import DynmodelsError, InputError, OutputError
 
 
 def _reason(err: BaseException) -> str:

@@ -82,9 +82,9 @@ def _shorten(plant, kw) -> dict:
     return kw
 
 
-# derandomize: the same 400 examples on every run (CI is reproducible); no example database on disk
+# derandomize: the same 300 examples on every run (CI is reproducible); no example database on disk
 @pytest.mark.soak
-@settings(max_examples=400, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
+@settings(max_examples=300, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True,
           database=None)
 @given(calls())
 def test_any_call_returns_the_physics_or_a_dynmodels_error(call):

@@ -1,6 +1,6 @@
 """A random-control soak of every plant, in the manner of MuJoCo Menagerie's model test (which steps each
 model with random controls and asserts that MuJoCo raised no warning): episodes from random states
-uniform in the plant's own +-state_box, under random inputs uniform in +-input_box held over segments of
+in the plant's own boxes (``Plant.sample``), under random inputs in its input box held over segments of
 random length, must stay finite, raise no SimulationError, and (MuJoCo plants, stepped directly on
 ``plant.model``) leave every MuJoCo warning counter at 0. Seeded: the same episodes on every run.
 
@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels.population import Population
 
 pytestmark = pytest.mark.soak
 
@@ -22,10 +21,6 @@ SEED = 20250101  # with the plant's name (crc32), the seed of all its episodes
 EPISODES = 6
 MAX_STEPS = 4000  # per episode; a plant with a shorter t_final / dt runs its whole t_final
 MAX_SEGMENT = 400  # steps an input is held at most (at least 1)
-
-# Populations (refused below 0) and the two tanks' water levels live where every state is >= 0: there
-# the random states are |uniform(-box, box)|, i.e. uniform in [0, box], still inside the plant's box.
-NONNEGATIVE = {n for n in dynmodels.names() if issubclass(dynmodels.plant_class(n), Population)} | {"two_tank"}
 
 MUJOCO = tuple(n for n in dynmodels.names() if issubclass(dynmodels.plant_class(n), dynmodels.MujocoPlant))
 
@@ -44,19 +39,17 @@ def _rng(name: str, part: str) -> np.random.Generator:
 
 
 def episodes(plant, part: str):
-    """(x0, u) of each episode: x0 from the plant's own ``sample`` (uniform in +-state_box), u an
-    (n_steps, m) array uniform in +-input_box, held over random-length segments."""
+    """(x0, u) of each episode from the plant's own ``sample`` (uniform in +-state_box, +-input_box, or in
+    the part of them that is the plant's domain: populations and tank levels >= 0): u an (n_steps, m)
+    array held over random-length segments."""
     rng = _rng(plant.name, part)
     x0s, _ = plant.sample(rng, EPISODES)
-    if plant.name in NONNEGATIVE:
-        x0s = np.abs(x0s)
     n_steps = min(round(plant.t_final / plant.dt), MAX_STEPS)
-    box = np.asarray(plant.input_box, dtype=float)
     for x0 in x0s:
         lengths = rng.integers(1, MAX_SEGMENT + 1, n_steps)
         starts = np.cumsum(np.r_[0, lengths])
         starts = starts[starts < n_steps]
-        levels = rng.uniform(-1, 1, (len(starts), len(plant.inputs))) * box
+        levels = plant.sample(rng, len(starts))[1]
         u = np.repeat(levels, np.diff(np.r_[starts, n_steps]), axis=0)
         yield x0, u
 

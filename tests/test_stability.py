@@ -44,11 +44,13 @@ def test_stable_step_is_stated_and_enforced(mujoco_name, integrator):
             p.simulate(x0=x0, t_final=t_final, u=u, dt=0.5 * h, integrator=integrator)
         return
     run = p.simulate(x0=x0, t_final=t_final, u=u, dt=0.5 * h, integrator=integrator)
-    # Stable is not accurate: at half the limit the error is 1e-3 to 10x the motion (measured), so the
-    # trajectory check's 1e-6 does not apply; the run must be finite and its states the reference's size.
-    ref = p.reference(x0=x0, t_final=t_final, u=u, dt=0.5 * h, model="truth")
+    # Stable is not accurate: at half the limit the error is 1e-3 to 10x the motion (measured against
+    # the reference), so the trajectory check's 1e-6 does not apply; the run must be finite and its
+    # states the size of the same run at the model's own step (RK4, which the trajectory check holds to
+    # 1e-6 of the reference).
+    fine = p.simulate(x0=x0, t_final=t_final, u=p.check_input(p.grid(t_final)))
     assert np.isfinite(run.x).all()
-    assert np.abs(run.x).max() <= 100 * np.abs(ref.x).max()
+    assert np.abs(run.x).max() <= 100 * np.abs(fine.x).max()
 
 
 def test_model_step_is_well_inside_its_limit(mujoco_name):

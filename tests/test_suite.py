@@ -233,7 +233,7 @@ def test_a_task_constructor_called_directly_checks_its_arguments_too(no_plant_is
     position = suite.DOMAINS["stepper"].SUITE["position"]
     with pytest.raises(dynmodels.InputError, match=r"stepper position: unknown task_kwargs key 'seed'"):
         position(seed=0)
-    with pytest.raises(dynmodels.InputError, match=r"stepper position: time_limit must be a finite number"):
+    with pytest.raises(dynmodels.InputError, match=r"stepper position: time_limit must be a number of seconds > 0"):
         position(-1.0)
     with pytest.raises(dynmodels.InputError, match=r"stepper position: random must be None"):
         position(random=0.5)

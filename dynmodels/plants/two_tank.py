@@ -78,6 +78,10 @@ class TwoTank(OdePlant):
         q = (x[0] - x[1]) / R1
         return np.array([(u[0] - q) / A1, (q - x[1] / R2) / A2])
 
+    def sample(self, rng, n):
+        x, u = super().sample(rng, n)
+        return np.abs(x), np.abs(u)  # levels >= 0, and the pump fills tank 1 (q_i >= 0)
+
     def check_state(self, x):
         if (x < 0).any():
             i = int(np.argmax(x < 0))
