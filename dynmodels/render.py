@@ -22,7 +22,7 @@ from . import limits, mjwarn
 from .errors import DynmodelsError, InputError, SimulationError
 from .inputs import prepare
 from .plant import MujocoPlant
-from .sim import _set_state, step
+from .sim import _set_state, check_step, step
 from .trajectory import atomic_path, check_output
 
 SUFFIXES = (".mp4", ".gif")
@@ -123,6 +123,8 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         return plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps, size=(width, height))
     dt = plant.dt
     x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, dt, 0.0)
+    with mjwarn.capture():
+        check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
     m = copy.copy(plant.model)  # the stepper's pole colours change per frame
     cam = -1
     if camera is not None:

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import DynmodelsError, InputError, ParameterError, SimulationError, check
+from dynmodels import DynmodelsError, InputError, OutputError, ParameterError, SimulationError, check
 
 DOCS = Path(__file__).parent.parent / "docs" / "errors.md"
 
@@ -36,6 +36,18 @@ CASES = [
     ('load("stepper").simulate(t_final=0.03, dt=0.003, u=[12, 0])', SimulationError, r"largest stable step there is 0.002785 s"),
     ('load("stepper").simulate(t_final=0.03, dt=0.01, u=[12, 0])', SimulationError, r"largest stable step there is 0.002785 s"),
     ('load("mass_spring_damper").simulate(dt=0.5, t_final=3.0)', SimulationError, r"largest stable step there is 0.2951 s"),
+    # scipy runs that would hang or overflow
+    ('load("first_order", a=100).simulate()', SimulationError, r"x = 1\.\d+e\+150 is beyond the state limit 1e\+150"),
+    ('load("lotka_volterra").simulate(x0=[1e200, 1e200])', SimulationError, r"x1 = 1e\+200 is beyond the state limit"),
+    ('load("logistic").simulate(x0=[1e308])', SimulationError, r"x = 1e\+308 is beyond the state limit"),
+    ('load("competing_species").simulate(x0=[1e300, 0.5])', SimulationError, r"x1 = 1e\+300 is beyond the state limit"),
+    ('load("two_tank").simulate(u=[1e300])', SimulationError, r"evaluated f 2000 times in a row without getting past"),
+    ('load("exponential", r=200).simulate()', SimulationError, r"is not finite|beyond the state limit"),
+    ('load("mass_spring_damper", K=1e12).reference(t_final=1)', SimulationError, r"too stiff for DOP853"),
+    ('load("two_tank").simulate(x0=[-1.0, 0.0])', InputError, r"x0 must be >= 0 \(water levels in m\)"),
+    # output files
+    ('load("pendulum").simulate(t_final=0.1).save("no/such/folder/run.csv")', OutputError, r"'no/such/folder/run.csv'"),
+    ('load("pendulum").simulate(t_final=0.1).save("run.txt")', InputError, r"must end in .csv or .npz"),
     # smaller edges
     ('load("pendulum").simulate(u=lambda t: [0.0])', InputError, r"u must be a callable u\(t, x\)"),
     ('load("logistic").simulate(u=[1.0])', InputError, r"logistic has no inputs; u must be None"),
