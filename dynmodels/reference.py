@@ -267,15 +267,10 @@ def integrate(plant, x0, t_final, u, dt, t0, *, method="DOP853", rtol=RTOL, atol
         x = np.array([back(zk) for zk in z]) if coordinates else z
     x[0] = x0  # back(to(x0)) may differ from x0 in the last bit; the identity axiom wants x0 itself
     _check_samples(plant, t, x, f"{method} output")
-    x = _finish(plant, t, x, u_held)
+    x = plant.check_run(t, x, u_held)  # the plant's own bounds (tank levels >= 0)
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, source,
                       {"dt": dt, "integrator": method, "rtol": rtol, "atol": atol,
                        "params": dict(plant.params), "preset": plant.preset})
-
-
-def _finish(plant, t, x, u):
-    """The plant's own check of a finished run (``Plant.check_run``: e.g. the two tanks' levels >= 0)."""
-    return plant.check_run(t, x, u)
 
 
 def stepwise(plant, x0, t_final, u, dt, t0) -> Trajectory:
@@ -300,7 +295,7 @@ def stepwise(plant, x0, t_final, u, dt, t0) -> Trajectory:
                 f"t = {t[k + 1]:.6g} s, beyond the state limit {limit:.6g} ({type(plant).__name__}."
                 f"state_limit), from {_named(plant.states, x[k])} at t = {t[k]:.6g} s: the run is blowing "
                 f"up", float(t[k]), x[k].copy())
-    x = _finish(plant, t, x, u_held)
+    x = plant.check_run(t, x, u_held)  # the plant's own bounds (tank levels >= 0)
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "closed form",
                       {"dt": dt, "integrator": "closed form", "params": dict(plant.params),
                        "preset": plant.preset})

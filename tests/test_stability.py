@@ -97,3 +97,20 @@ def test_stepper_currents_are_bounded_by_the_voltages():
     with pytest.raises(SimulationError, match=r"at t = 0.0025 s: \|i_a\| = 3 A exceeds the 0.5 A") as err:
         p.check_run(run.t, forged, run.u)
     assert err.value.time == run.t[49]
+
+
+def test_limits_are_the_textbook_stability_boundaries():
+    """Where the fastest mode is known in closed form, the stated limit is the integrator's textbook
+    boundary: RK4 reaches |h lambda| = 2 sqrt 2 on the imaginary axis and 2.7853 on the negative real
+    axis (where R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 = 1 again: z^3 + 4 z^2 + 12 z + 24 = 0), semi-implicit
+    Euler h omega = 2
+    for an undamped oscillator, explicit Euler (MuJoCo's for activations) h |lambda| = 2."""
+    springs = dynmodels.load("two_mass_spring")  # m1 = m2 = 1, k = 1: omega = sqrt(2 k) = sqrt 2
+    omega = np.sqrt(2.0)
+    x0 = [0.1, 0.0, -0.1, 0.0]
+    assert springs.stable_step(x0, integrator="rk4") == pytest.approx(2 * np.sqrt(2) / omega, rel=1e-5)
+    assert springs.stable_step(x0, integrator="euler") == pytest.approx(2 / omega, rel=1e-5)
+    stepper = dynmodels.load("stepper")  # at rest, no current: the electrical mode -R/L = -1000 1/s
+    rk4_real = -next(r.real for r in np.roots([1, 4, 12, 24]) if abs(r.imag) < 1e-9)  # 2.7853
+    assert stepper.stable_step(integrator="rk4") == pytest.approx(rk4_real / 1000, rel=1e-5)
+    assert stepper.stable_step(integrator="euler") == pytest.approx(2 / 1000, rel=1e-5)
