@@ -9,16 +9,18 @@ import pytest
 
 import dynmodels
 from dynmodels import InputError, ParameterError, SimulationError, UnknownPlantError
+from dynmodels import sim
 from dynmodels.plants import plant_class
 
-MUJOCO_PLANTS = ("cartpole", "governor", "machine_tool", "mass_spring_damper", "pendulum", "quarter_car",
-                 "stepper", "theta_r", "two_mass_spring", "vehicle")
-
-
 def test_names_is_the_sorted_registry():
+    """The registry is every plant module; its MuJoCo plants are exactly the mjcf/ files (a plant joins
+    by adding its MJCF file and its module, and no list names it)."""
     names = dynmodels.names()
-    assert names == tuple(sorted(names)) and set(MUJOCO_PLANTS) <= set(names)
-    assert {n for n in names if isinstance(dynmodels.load(n), dynmodels.MujocoPlant)} == set(MUJOCO_PLANTS)
+    assert names == tuple(sorted(names))
+    files = {f.stem for f in sim.mjcf_dir().glob("*.xml")}
+    mujoco_plants = {n for n in names if issubclass(plant_class(n), dynmodels.MujocoPlant)}
+    assert {plant_class(n).mjcf or f"{n}.xml" for n in mujoco_plants} == {f"{f}.xml" for f in files}
+    assert len(mujoco_plants) >= 10 and len(names) - len(mujoco_plants) >= 6  # the book's 16
 
 
 def test_plant_attributes(name):
@@ -203,3 +205,16 @@ def test_statespace_objects():
                                          solve_ivp_kwargs={"rtol": 1e-11, "atol": 1e-12})
     ref = dynmodels.load("pendulum").reference(x0=[0.3, 0.0], t_final=1.0, dt=0.5)
     np.testing.assert_allclose(resp.states[:, -1], ref.x[-1], rtol=1e-8)
+
+
+def test_readme_plant_table_is_the_registry():
+    """The README's table of plants names every registered plant with its book section, once."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "README.md").read_text()
+    table = text.split("## The plants", 1)[1].split("\n## ", 1)[0]
+    rows = {m.group(1): m.group(2).strip() for m in re.finditer(r"^\| `(\w+)` \| ([^|]+) \|", table, re.M)}
+    assert sorted(rows) == sorted(dynmodels.names())
+    for name, section in rows.items():
+        assert section == plant_class(name).section, name
