@@ -116,11 +116,10 @@ def _size(text: str, suffix: str | None = None, tour: bool = False):
         w, h = int(w), int(h)
     except ValueError:
         raise DynmodelsError(f"--size must be WIDTHxHEIGHT, e.g. 640x480; got {text!r}") from None
-    if not (16 <= w <= 1280 and 16 <= h <= 720):
-        raise InputError(f"--size must be between 16x16 and 1280x720 (the models' offscreen buffer), got {text}")
-    if suffix is not None:
-        from . import render
+    from . import render
 
+    render.check_video_args(1.0, (w, h), names=("--fps", "--size", "--seconds"))
+    if suffix is not None:
         render.check_even(w, h, suffix, "--size", gif=not tour)
     return w, h
 

@@ -330,6 +330,10 @@ class MujocoPlant(Plant):
         from_mujoco(qvel, qacc, act_dot). A plant with a nonlinear map (the vehicle) overrides it."""
         return self.from_mujoco(qvel, qacc, act_dot)
 
+    def decorate(self, model, data) -> None:
+        """Per-frame changes to a render's copy of the model (colours showing a state: the stepper's
+        poles by their currents); dynmodels.render calls it before each frame. Default: none."""
+
     def signals(self, qpos, qvel, act) -> dict:
         """Named MuJoCo quantities (..., ) recorded beside the book state (the vehicle's path X, Y)."""
         return {}

@@ -246,28 +246,6 @@ def plot(name: str, path, preset: str | None = None, *, x0=None, t_final=None, d
 
 
 # --- animation --------------------------------------------------------------------------------------
-def _check_fps(fps) -> float:
-    try:
-        v = float(fps)
-    except (TypeError, ValueError):
-        raise InputError(f"fps must be a number of frames per second, got {fps!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise InputError(f"fps must be a finite number > 0, got {fps!r}")
-    return v
-
-
-def _check_size(size) -> tuple[int, int]:
-    msg = f"size must be (width, height) in pixels, two integers from 16 to 4096, got {size!r}"
-    try:
-        w, h = size
-    except (TypeError, ValueError):
-        raise InputError(msg) from None
-    if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and 16 <= v <= 4096
-               for v in (w, h)):
-        raise InputError(msg)
-    return int(w), int(h)
-
-
 def _limits(values: np.ndarray) -> tuple[float, float]:
     lo, hi = float(np.min(values)), float(np.max(values))
     pad = 0.05 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1e-12) or 1.0
@@ -297,8 +275,9 @@ def animate(plant: Plant, x0=None, t_final=None, u=None, fps=20, size=(640, 480)
     x0 None: the plant's x0; u None: ``default_input``; t_final None: the plant's."""
     if not isinstance(plant, Plant):
         raise InputError(f"plant must be a dynmodels Plant (dynmodels.load(name)), got {plant!r}")
-    fps = _check_fps(fps)
-    width, height = _check_size(size)
+    from .render import check_video_args
+
+    fps, width, height = check_video_args(fps, size)
     t_run = plant.t_final if t_final is None else t_final
     if isinstance(t_run, (int, float, np.number)) and math.isfinite(t_run) and t_run > 0:
         n_frames = round(t_run * fps) + 1

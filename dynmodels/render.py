@@ -22,7 +22,7 @@ from . import limits, mjwarn
 from .errors import DynmodelsError, InputError, SimulationError
 from .inputs import prepare
 from .plant import MujocoPlant
-from .sim import _set_state, check_step, step
+from .sim import check_step, set_state, step
 from .trajectory import atomic_path, check_output
 
 SUFFIXES = (".mp4", ".gif")
@@ -52,20 +52,27 @@ def probe(backend: str) -> str | None:
     return lines[-1] if lines else f"exit status {done.returncode}"
 
 
-def check_video_args(fps, size, seconds=None):
-    """Checked (fps, width, height); ``seconds`` (None: the plant's) a finite number > 0."""
+def check_video_args(fps, size, seconds=None, names=("fps", "size", "seconds")):
+    """Checked (fps, width, height); ``seconds`` (None: the plant's) a finite number > 0. The one check
+    of a video's fps and size, for renders, animated plots and the CLI (``names``: what the messages
+    call them, e.g. --fps, --size, --seconds)."""
+    rate, pixels, length = names
     try:
         fps = float(fps)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"fps must be a number of frames per second, got {fps!r}") from None
+        raise InputError(f"{rate} must be a number of frames per second, got {fps!r}") from None
     try:
-        width, height = (int(v) for v in size)
+        width, height = size
+        if isinstance(width, (bool, np.bool_)) or isinstance(height, (bool, np.bool_)) \
+                or width != int(width) or height != int(height):
+            raise ValueError
+        width, height = int(width), int(height)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"size must be (width, height), two integers; got {size!r}") from None
+        raise InputError(f"{pixels} must be (width, height), two integers; got {size!r}") from None
     if not (np.isfinite(fps) and fps > 0):
-        raise InputError(f"fps must be a finite number > 0, got {fps!r}")
+        raise InputError(f"{rate} must be a finite number > 0, got {fps!r}")
     if not (16 <= width <= 1280 and 16 <= height <= 720):
-        raise InputError(f"size must be between 16x16 and 1280x720 (the models' offscreen buffer), got "
+        raise InputError(f"{pixels} must be between 16x16 and 1280x720 (the models' offscreen buffer), got "
                          f"{width}x{height}")
     if seconds is not None:
         try:
@@ -73,7 +80,7 @@ def check_video_args(fps, size, seconds=None):
         except (TypeError, ValueError, OverflowError):
             ok = False
         if not ok:
-            raise InputError(f"seconds (the video's length) must be a finite number > 0, got {seconds!r}")
+            raise InputError(f"{length} (the video's length) must be a finite number > 0, got {seconds!r}")
     return fps, width, height
 
 
@@ -135,7 +142,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     elif m.ncam:
         cam = 0
     d = mujoco.MjData(m)
-    _set_state(plant, d, x0, np.zeros(m.nu))
+    set_state(plant, d, x0, np.zeros(m.nu))
     mujoco.mj_forward(m, d)
     try:
         renderer = mujoco.Renderer(m, height, width)
@@ -150,7 +157,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
                 while k < target:
                     _, x = step(plant, m, d, held, k, t, x, dt)  # the same steps as simulate's
                     k += 1
-                _decorate(plant, m, d)
+                plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
                 renderer.update_scene(d, camera=cam)
                 out.append(renderer.render().copy())
                 if progress:
@@ -161,20 +168,6 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
                 raise
             raise SimulationError(f"{err}; {said}", err.time, err.state) from err
     return out
-
-
-def _decorate(plant, m, d):
-    """Per-frame colours: the stepper's stator poles by their phase currents (red +, blue -)."""
-    if plant.name != "stepper":
-        return
-    i_max = 12.0 / plant.params["R"] if plant.params["R"] > 0 else 1.0
-    for phase, current in zip("ab", d.act):
-        level = min(1.0, abs(current) / i_max)
-        rgba = [0.5 + 0.5 * level, 0.5 - 0.3 * level, 0.5 - 0.3 * level, 1] if current >= 0 else \
-            [0.5 - 0.3 * level, 0.5 - 0.2 * level, 0.5 + 0.5 * level, 1]
-        for pole, sign in ((1, 1.0), (2, -1.0)):  # the pair's two ends are opposite poles
-            g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"pole_{phase}{pole}")
-            m.geom_rgba[g] = rgba if sign > 0 else rgba[2::-1] + [1]
 
 
 def estimate_bytes(n_frames: float, width: int, height: int, suffix: str) -> float:

@@ -41,7 +41,8 @@ def integrator_enum(name: str):
         raise InputError(f"integrator must be one of {sorted(_INTEGRATORS)}, got {name!r}") from None
 
 
-def _set_state(plant, data, x, u):
+def set_state(plant, data, x, u):
+    """Put the book state x and the control u into MuJoCo's ``data`` (through the plant's state map)."""
     qpos, qvel, act = plant.to_mujoco(x)
     data.qpos[:], data.qvel[:] = qpos, qvel
     data.act[:] = act
@@ -53,7 +54,7 @@ def mujoco_rhs(plant, x, u) -> np.ndarray:
     m = plant.model
     d = scratch(plant)
     mujoco.mj_resetData(m, d)
-    _set_state(plant, d, x, u)
+    set_state(plant, d, x, u)
     with mjwarn.capture():
         mujoco.mj_forward(m, d)
     return plant.rate_from_mujoco(d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.qacc.copy(), d.act_dot.copy())
@@ -152,7 +153,7 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
     d.time = t[0]
     n_steps = len(t) - 1
     if held.array is not None:
-        _set_state(plant, d, x0, held.array[0])
+        set_state(plant, d, x0, held.array[0])
         rows = np.empty((len(t), mujoco.mj_stateSize(m, _STATE)))
         mujoco.mj_getState(m, d, rows[0], _STATE)
         n_full = n_steps - short
@@ -175,7 +176,7 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
         u_held = np.empty((n_steps, len(plant.inputs)))
         rows = np.empty((len(t), mujoco.mj_stateSize(m, _STATE)))
         x[0] = x0
-        _set_state(plant, d, x0, np.zeros(m.nu))
+        set_state(plant, d, x0, np.zeros(m.nu))
         mujoco.mj_getState(m, d, rows[0], _STATE)
         for k in range(n_steps):
             u_held[k], x[k + 1] = step(plant, models[k], d, held, k, t, x[k])
@@ -203,7 +204,7 @@ def step(plant, m, d, held, k, t, x, dt=None):  # dt: unused, the step is m's ti
 def _replay(plant, models, x0, t, held):
     d = mujoco.MjData(models[0])
     d.time = t[0]
-    _set_state(plant, d, x0, held.array[0])
+    set_state(plant, d, x0, held.array[0])
     x = x0
     for k in range(len(t) - 1):
         _, x = step(plant, models[k], d, held, k, t, x)

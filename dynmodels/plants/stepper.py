@@ -22,6 +22,7 @@ torque per phase at the rated 0.5 A), rotor inertia I = 1e-6 kg m^2, viscous fri
 ``step_voltages`` turns a sequence of step commands into phase voltages (wave, full and half stepping).
 """
 
+import mujoco
 import numpy as np
 
 from ..check import CheckResult
@@ -122,6 +123,18 @@ class Stepper(MujocoPlant):
             f"= {abs(x[k + 1, 2 + j]):.4g} A exceeds the {bound[k, j]:.4g} A that the phase voltage and the "
             f"back emf can drive through R = {R:g} ohm; the step dt = {t[1] - t[0]:g} s is too coarse for "
             f"this run", float(t[k]), x[k].copy())
+
+    def decorate(self, model, data):
+        """The stator poles coloured by their phase currents (red +, blue -; full colour at 12 V / R), the
+        two ends of a phase's pair as opposite poles."""
+        i_max = 12.0 / self.params["R"] if self.params["R"] > 0 else 1.0
+        for phase, current in zip("ab", data.act):
+            level = min(1.0, abs(current) / i_max)
+            rgba = [0.5 + 0.5 * level, 0.5 - 0.3 * level, 0.5 - 0.3 * level, 1] if current >= 0 else \
+                [0.5 - 0.3 * level, 0.5 - 0.2 * level, 0.5 + 0.5 * level, 1]
+            for pole, sign in ((1, 1.0), (2, -1.0)):
+                g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"pole_{phase}{pole}")
+                model.geom_rgba[g] = rgba if sign > 0 else rgba[2::-1] + [1]
 
     def check_x0(self):
         # spinning at 20 rad/s with currents flowing: energy to trade between rotor and windings
