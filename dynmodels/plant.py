@@ -54,6 +54,7 @@ class Plant:
     presets: ClassVar[dict[str, dict[str, float]]] = {}
     default_x0: ClassVar[tuple[float, ...]]
     outputs: ClassVar[tuple[str, ...] | None] = None  # the book's output states, where it names some
+    figures: ClassVar[dict[str, str]] = {}  # the book's figures this plant draws (``figure``): name -> what
     t_final: ClassVar[float] = 10.0
     dt: ClassVar[float] = 0.01  # default step; a MuJoCo plant's comes from its MJCF <option timestep>
     # |x| beyond it in a scipy run raises SimulationError (dynmodels.reference): products of states
@@ -151,6 +152,10 @@ class Plant:
     def convergence_input(self):
         """The constant input of the convergence check (None: zero), the same at every dt."""
         return None
+
+    def figure(self, name: str):
+        """The matplotlib Figure of the book's figure ``name`` (one of ``figures``), for dynmodels.plot."""
+        raise InputError(f"{self.name} draws no figure {name!r}; its figures: {', '.join(self.figures) or 'none'}")
 
     def extra_checks(self) -> list:
         """Checks of this plant's own physics beyond the generic ones (dynmodels.check.CheckResult)."""

@@ -116,7 +116,7 @@ def compare_data(plant: Plant, x0=None, t_final=None, u=None, dt=None) -> list[t
     return out
 
 
-def _abs_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def abs_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum(np.abs(a - b), ERROR_FLOOR)  # a log axis cannot show 0
 
 
@@ -142,7 +142,7 @@ def compare(plant: Plant, x0=None, t_final=None, u=None, dt=None) -> Figure:
     for _, traj, role in runs[1:]:
         what = ("exact ODE" if role == "ref" else "book") if plant.has_truth_model else "reference"
         for i, name in enumerate(plant.states):
-            ax.semilogy(sim.t, _abs_error(sim.x[:, i], traj.x[:, i]), color=f"C{i}",
+            ax.semilogy(sim.t, abs_error(sim.x[:, i], traj.x[:, i]), color=f"C{i}",
                         linestyle="-" if role == "ref" else ":", linewidth=1.2, label=f"{name} vs {what}")
     sim_name = "simulate" if isinstance(plant, OdePlant) else "MuJoCo"
     ax.set_ylabel(f"|{sim_name} - ref|")
@@ -150,54 +150,6 @@ def compare(plant: Plant, x0=None, t_final=None, u=None, dt=None) -> Figure:
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(loc="best", fontsize="x-small", ncol=min(n, 4))
     fig.suptitle(_title(plant), fontsize="medium")
-    return fig
-
-
-# --- Exercise 1.5 -----------------------------------------------------------------------------------
-EX15_T_FINAL = 5.0
-EX15_AMPLITUDE, EX15_FREQUENCY = 0.5, 6.0  # the exercise's road velocity d(t) = 0.5 sin(6 t), m/s
-
-
-def exercise_1_5_data(preset: str | None = None, **params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(t, y_mujoco, y_book) of Zak's Exercise 1.5: the quarter car at rest, F_a = 0, road velocity
-    d(t) = 0.5 sin(6 t) over [0, 5] s, output y = x2 = z_s_dot (the sprung-mass velocity, m/s).
-
-    d is sampled on the model's own grid (plant.dt) and held over each step, for MuJoCo and for the
-    book's ODE alike, so both integrate one signal."""
-    from . import load
-
-    plant = load("quarter_car", preset, **params)
-    t = plant.grid(EX15_T_FINAL)
-    d = EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1])
-    u = np.column_stack([np.zeros_like(d), d])  # inputs (F_a, d)
-    mj = plant.simulate(t_final=EX15_T_FINAL, u=u)
-    book = plant.reference(t_final=EX15_T_FINAL, u=u)
-    return mj.t, mj["z_s_dot"], book["z_s_dot"]
-
-
-def exercise_1_5(preset: str | None = None, **params) -> Figure:
-    """The figure of Zak's Exercise 1.5: the sprung-mass velocity y = x2 of the quarter car driven by
-    the road velocity d = 0.5 sin(6 t), MuJoCo solid and the book's ODE dashed, and |MuJoCo - book| on
-    a log axis. ``params`` change Table 1.4's values (default: the book's)."""
-    t, y_mj, y_book = exercise_1_5_data(preset, **params)
-    fig = Figure(figsize=(8.0, 5.5), dpi=DPI, layout="constrained")
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
-    top.plot(t[:-1], EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1]), color="0.6", linewidth=0.9,
-             label="road velocity d = 0.5 sin 6t")
-    top.plot(t, y_mj, label="y = z_s_dot, MuJoCo (RK4)", **SIM_STYLE)
-    top.plot(t, y_book, label="y = z_s_dot, book's ODE (Ex. 1.5), scipy DOP853", **REF_STYLE)
-    top.set_ylabel("velocity (m/s)")
-    top.grid(True, alpha=0.3)
-    top.margins(y=0.3)  # room for the legend above the response
-    top.legend(loc="upper center", ncol=3, fontsize="x-small")
-    bottom.semilogy(t, _abs_error(y_mj, y_book), color="C0", linewidth=1.2)
-    bottom.set_ylabel("|y MuJoCo - y book| (m/s)")
-    bottom.set_xlabel("t (s)")
-    bottom.grid(True, alpha=0.3)
-    extra = "" if not (preset or params) else (
-        f" ({', '.join(([f'preset {preset}'] if preset else []) + [f'{k} = {v:g}' for k, v in params.items()])})")
-    fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
-                 f"Table 1.4{extra}", fontsize="medium")
     return fig
 
 
@@ -229,19 +181,21 @@ def save(fig: Figure, path, dpi: int = DPI) -> Path:
 
 
 def plot(name: str, path, preset: str | None = None, *, x0=None, t_final=None, dt=None, **params) -> Path:
-    """Load plant ``name`` (``dynmodels.load(name, preset, **params)``), draw ``compare`` and save it at
-    ``path`` (.png); ``name == "exercise_1_5"`` draws ``exercise_1_5`` (params: Table 1.4 changes).
-    Returns the path."""
+    """Draw plant ``name``'s ``compare`` (``dynmodels.load(name, preset, **params)``), or, where ``name`` is
+    one of the book's figures that a plant offers (``Plant.figures``: the quarter car's
+    ``exercise_1_5``), that plant's ``figure(name)``; save it at ``path`` (.png). Returns the path."""
     from . import load
+    from .plants import figure_owner, registry
 
     path = _png_path(path)  # before the run: a bad path should not cost a simulation
-    if name == "exercise_1_5":
-        if x0 is not None or t_final is not None or dt is not None:
-            raise InputError("exercise_1_5 is the book's fixed experiment (x0 = 0, t in [0, 5] s, the "
-                             "model's dt); x0, t_final and dt do not apply")
-        fig = exercise_1_5(preset, **params)
-    else:
+    if name in registry():
         fig = compare(load(name, preset, **params), x0=x0, t_final=t_final, dt=dt)
+    else:
+        owner = figure_owner(name)
+        if x0 is not None or t_final is not None or dt is not None:
+            raise InputError(f"{name} is the book's fixed experiment ({owner.figures[name]}); x0, t_final "
+                             f"and dt do not apply")
+        fig = owner(preset, **params).figure(name)
     return save(fig, path)
 
 

@@ -91,7 +91,7 @@ def test_same_call_gives_the_same_bytes(tmp_path):
 # --- Exercise 1.5 -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def ex15():
-    return plot.exercise_1_5_data()
+    return dynmodels.load("quarter_car").exercise_1_5_data()
 
 
 def test_exercise_1_5_numbers(ex15):
@@ -114,11 +114,12 @@ def test_exercise_1_5_numbers(ex15):
 
 def test_exercise_1_5_figure_draws_those_numbers(tmp_path, monkeypatch, ex15):
     calls = []
-    monkeypatch.setattr(plot, "exercise_1_5_data", lambda *a, **k: calls.append(1) or ex15)
-    out = plot.plot("exercise_1_5", tmp_path / "ex15.png")
+    quarter_car = dynmodels.plants.plant_class("quarter_car")
+    monkeypatch.setattr(quarter_car, "exercise_1_5_data", lambda self: calls.append(1) or ex15)
+    out = plot.plot("exercise_1_5", tmp_path / "ex15.png")  # the figure the quarter car offers
     assert calls == [1]
     _png(out)
-    fig = plot.exercise_1_5()
+    fig = dynmodels.load("quarter_car").figure("exercise_1_5")
     t, y_mj, y_book = ex15
     top, bottom = fig.get_axes()
     lines = {ln.get_label(): ln for ln in top.get_lines()}

@@ -22,6 +22,16 @@ def registry() -> dict[str, type[Plant]]:
     return dict(sorted(found.items()))
 
 
+def figure_owner(name: str) -> type[Plant]:
+    """The plant class that offers the book's figure ``name`` (``Plant.figures``)."""
+    owners = {fig: cls for cls in registry().values() for fig in cls.figures}
+    if name not in owners:
+        choices = list(registry()) + list(owners)
+        raise UnknownPlantError(f"{name!r} is neither a plant nor a figure{closest(str(name), choices)}; "
+                                f"plants: {', '.join(registry())}; figures: {', '.join(owners) or 'none'}")
+    return owners[name]
+
+
 def plant_class(name: str) -> type[Plant]:
     plants = registry()
     if name not in plants:

@@ -45,6 +45,9 @@ class QuarterCar(MujocoPlant):
     convergence_dt = {"rk4": 0.004, "euler": 0.0005}
     convergence_t_final = 2.0
 
+    figures = {"exercise_1_5": "Exercise 1.5's experiment: x0 = 0, F_a = 0, road velocity d = 0.5 sin 6t "
+                               "over [0, 5] s, the model's dt"}
+
     def edit_spec(self, spec):
         p = self.params
         spec.body("unsprung").mass = p["m_u"]
@@ -82,3 +85,52 @@ class QuarterCar(MujocoPlant):
         # The book's road, d = 0.5 sin(6 t), with an actuator force at another frequency.
         s = t[:-1]
         return np.column_stack([500.0 * np.sin(2.3 * s), 0.5 * np.sin(6.0 * s)])
+
+    # --- Exercise 1.5 -------------------------------------------------------------------------------
+    def exercise_1_5_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, y_mujoco, y_book) of Zak's Exercise 1.5: the quarter car at rest, F_a = 0, road velocity
+        d(t) = 0.5 sin(6 t) over [0, 5] s, output y = x2 = z_s_dot (the sprung-mass velocity, m/s).
+
+        d is sampled on the model's own grid (dt) and held over each step, for MuJoCo and for the book's
+        ODE alike, so both integrate one signal."""
+        t = self.grid(EX15_T_FINAL)
+        d = EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1])
+        u = np.column_stack([np.zeros_like(d), d])  # inputs (F_a, d)
+        mj = self.simulate(t_final=EX15_T_FINAL, u=u)
+        book = self.reference(t_final=EX15_T_FINAL, u=u)
+        return mj.t, mj["z_s_dot"], book["z_s_dot"]
+
+    def figure(self, name):
+        """The figure of Zak's Exercise 1.5: the sprung-mass velocity y = x2 driven by the road velocity
+        d = 0.5 sin(6 t), MuJoCo solid and the book's ODE dashed, and |MuJoCo - book| on a log axis, for
+        this plant's parameters (default: Table 1.4's)."""
+        if name != "exercise_1_5":
+            return super().figure(name)
+        from ..plot import DPI, REF_STYLE, SIM_STYLE, Figure, abs_error
+
+        t, y_mj, y_book = self.exercise_1_5_data()
+        fig = Figure(figsize=(8.0, 5.5), dpi=DPI, layout="constrained")
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
+        top.plot(t[:-1], EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1]), color="0.6", linewidth=0.9,
+                 label="road velocity d = 0.5 sin 6t")
+        top.plot(t, y_mj, label="y = z_s_dot, MuJoCo (RK4)", **SIM_STYLE)
+        top.plot(t, y_book, label="y = z_s_dot, book's ODE (Ex. 1.5), scipy DOP853", **REF_STYLE)
+        top.set_ylabel("velocity (m/s)")
+        top.grid(True, alpha=0.3)
+        top.margins(y=0.3)  # room for the legend above the response
+        top.legend(loc="upper center", ncol=3, fontsize="x-small")
+        bottom.semilogy(t, abs_error(y_mj, y_book), color="C0", linewidth=1.2)
+        bottom.set_ylabel("|y MuJoCo - y book| (m/s)")
+        bottom.set_xlabel("t (s)")
+        bottom.grid(True, alpha=0.3)
+        base = {p.name: p.default for p in self.parameters} | self.presets.get(self.preset, {})
+        what = ([f"preset {self.preset}"] if self.preset else []) + [
+            f"{k} = {v:g}" for k, v in self.params.items() if v != base[k]]
+        extra = f" ({', '.join(what)})" if what else ""
+        fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
+                     f"Table 1.4{extra}", fontsize="medium")
+        return fig
+
+
+EX15_T_FINAL = 5.0
+EX15_AMPLITUDE, EX15_FREQUENCY = 0.5, 6.0  # the exercise's road velocity d(t) = 0.5 sin(6 t), m/s
