@@ -30,7 +30,8 @@
       <geom name="cart" type="box" size="0.2 0.1 0.08" rgba="0.2 0.4 0.7 1"/>
       <body name="stick">
         <joint name="hinge" type="hinge" axis="0 1 0"/>
-        <!-- uniform stick of length 2l: centre of gravity at l, I = m l^2 / 3 about it -->
+        <!-- uniform stick of length 2l: centre of gravity at l, I = m l^2 / 3 about it (0.1 * 0.5^2 / 3);
+             about its axis a book point mass, 0.4 m (1 um)^2 = 4e-14 (dynmodels.plant.point_inertia) -->
         <inertial pos="0 0 0.5" mass="0.1" diaginertia="0.008333333333333333 0.008333333333333333 4e-14"/>
         <geom name="stick" type="capsule" fromto="0 0 0 0 0 1" size="0.02" rgba="0.8 0.3 0.2 1"/>
       </body>

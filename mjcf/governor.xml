@@ -4,6 +4,10 @@
      hinge friction b. The engine flywheel I, geared to the spindle, is the spindle's armature I / N^2.
      The steam valve (dynmodels.governor_valve plugin) reads the arm angle and drives the spindle with
      (kappa cos(phi) - tau - dtau) / N. Numbers are chosen: see dynmodels.plants.governor. -->
+<!-- This model needs the dynmodels plugin library (dynmodels/plugins, built by `pip install .`). Python:
+     `import dynmodels.plugins; dynmodels.plugins.load()` before mujoco.MjModel.from_xml_path (dynmodels.load
+     does it); MuJoCo's simulate viewer or C: mj_loadPluginLibrary on dynmodels/libdynmodels_plugins.so (its
+     path: `python -c "import dynmodels.plugins as p; print(p.library_path())"`). -->
 <mujoco model="governor">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 

@@ -3,6 +3,10 @@
      viscous friction B; each stator phase is an actuator of the dynmodels.stepper_phase plugin whose
      activation is the phase current and whose control is the phase voltage. The electrical and mechanical
      numbers are chosen (see dynmodels.plants.stepper). -->
+<!-- This model needs the dynmodels plugin library (dynmodels/plugins, built by `pip install .`). Python:
+     `import dynmodels.plugins; dynmodels.plugins.load()` before mujoco.MjModel.from_xml_path (dynmodels.load
+     does it); MuJoCo's simulate viewer or C: mj_loadPluginLibrary on dynmodels/libdynmodels_plugins.so (its
+     path: `python -c "import dynmodels.plugins as p; print(p.library_path())"`). -->
 <mujoco model="stepper">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 

@@ -4,6 +4,10 @@
      tyre forces from the exact slip angles at every integrator stage and a drive force that holds the
      forward speed; its two actuators are the steering angles (SAE sign: positive steers right).
      Table 1.1: C_af = C_ar = 30000 N/rad, l1 = 1.20 m, l2 = 1.22 m, m = 1280 kg, I_z = 2500 kg m^2. -->
+<!-- This model needs the dynmodels plugin library (dynmodels/plugins, built by `pip install .`). Python:
+     `import dynmodels.plugins; dynmodels.plugins.load()` before mujoco.MjModel.from_xml_path (dynmodels.load
+     does it); MuJoCo's simulate viewer or C: mj_loadPluginLibrary on dynmodels/libdynmodels_plugins.so (its
+     path: `python -c "import dynmodels.plugins as p; print(p.library_path())"`). -->
 <mujoco model="vehicle">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 

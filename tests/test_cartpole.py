@@ -13,7 +13,7 @@ def test_friction_constraint_is_saturated_in_every_sliding_sample():
     xs, us = plant.sample(np.random.default_rng(0), 128)
     for x, u in zip(xs, us):
         d = mujoco.MjData(plant.model)
-        sim._set_state(plant, d, x, u)
+        sim.set_state(plant, d, x, u)
         mujoco.mj_forward(plant.model, d)
         assert d.nefc == 1
         # LINEARNEG/LINEARPOS: the force sits at -+mu_c, the book's mu_c sign(x_dot)

@@ -77,7 +77,7 @@ def _batch_setup(name, nsim=4, nstep=300):
     for _ in range(nsim):
         x0 = plant.check_x0() + 0.1 * rng.standard_normal(len(plant.states)) * np.asarray(plant.state_box) * 0.1
         d = mujoco.MjData(m)
-        sim._set_state(plant, d, x0, np.zeros(m.nu))
+        sim.set_state(plant, d, x0, np.zeros(m.nu))
         s = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         mujoco.mj_getState(m, d, s, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         states.append(s)

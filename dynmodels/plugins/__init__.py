@@ -56,7 +56,10 @@ def _registered() -> bool:
 
 
 def load() -> Path:
-    """Load the plugin library into MuJoCo once per process; return its path."""
+    """Load the plugin library into MuJoCo once per process and return its path. Calling it again
+    returns the same path and loads nothing (MuJoCo aborts on a plugin registered twice); where the
+    plugins are already registered (mj_loadPluginLibrary called elsewhere in the process), it does not
+    load the library again either."""
     global _loaded
     with _lock:
         if _loaded is None:
