@@ -190,8 +190,9 @@ def cmd_tour(args) -> int:
     _positive(args.fps, "--fps")
     _positive(args.seconds, "--seconds")
     size = _size(args.size, ".mp4", tour=True)
-    tour.prepare_folder(args.out, names(), float(args.fps), size, float(args.seconds), field="--out")
-    return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.seconds))
+    plants = None if args.plants is None else tour.select(args.plants, "--plants")
+    return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.seconds), plants=plants,
+                    field="--out")
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__)
@@ -226,13 +227,18 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--out", required=True, help="output .mp4 or .gif (written whole or not at all)")
     p.set_defaults(run=cmd_render)
     p = sub.add_parser("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
-    p.add_argument("name", metavar="NAME", help="a plant, or exercise_1_5 (the book's Exercise 1.5 figure)")
+    figures = [f"{fig} ({c.name})" for c in (plant_class(n) for n in names()) for fig in c.figures]
+    p.add_argument("name", metavar="NAME", help="a plant, or one of the book's figures that a plant draws: "
+                   + (", ".join(figures) or "none"))
     p.add_argument("--preset")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     p.add_argument("-o", "--out", required=True, help="output .png")
     p.set_defaults(run=cmd_plot)
     p = sub.add_parser("tour", help="check every plant, and render and plot each into a gallery")
     p.add_argument("--out", default="renders", help="gallery folder (default renders/)")
+    p.add_argument("--plants", nargs="+", metavar="NAME",
+                   help="only these plants, merged into the gallery already in --out (the other plants' "
+                        "rows and files stay as they are); default: every plant, the gallery rewritten")
     p.add_argument("--fps", type=_number, default=20.0)
     p.add_argument("--size", default="480x360")
     p.add_argument("--seconds", type=_number, default=6.0, help="video length per plant, at most")

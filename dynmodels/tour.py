@@ -1,8 +1,14 @@
 """``dynmodels tour`` (the main job, ``make demo``): cross-check every plant, print the table, and write
-a video, a poster frame and a plot of each plant into the gallery folder with its README."""
+a video, a poster frame and a plot of each plant into the gallery folder with its README.
+
+``plants`` (``dynmodels tour --plants NAME ...``) tours those plants only and merges them into the
+gallery already in the folder: their rows and files are replaced or added, every other plant's row (the
+page's line that starts ``| `name` |``) and files stay as they are, byte for byte, and the rows stay in
+registry order. A plain tour rewrites the whole page."""
 
 from __future__ import annotations
 
+import re
 import sys
 import time
 from pathlib import Path
@@ -10,15 +16,39 @@ from pathlib import Path
 import mediapy
 
 from . import check, load, names, plot, render
+from .errors import InputError, OutputError, UnknownPlantError
 from .plant import MujocoPlant
-from .errors import OutputError
+from .plants import plant_class, registry
 from .trajectory import atomic_path, check_folder, write_atomic
 
-def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=sys.stderr, plants=None) -> int:
-    """The whole tour (``plants``: a subset of the names, for a quick look); returns the exit status."""
-    plants = names() if plants is None else tuple(plants)
-    out = prepare_folder(out, plants, fps, size, seconds)
-    rows, results = [], []
+PAGE = "README.md"
+PREAMBLE = ("# dynmodels gallery", "",
+            "Written by `dynmodels tour` (`make demo`): for each plant a frame of its video (click for the "
+            "MP4), its cross-check against the book, and a plot of MuJoCo (or scipy) against the book's "
+            "ODE with the error on a log axis. The run is the plant's check run: its check state and an "
+            "input that excites every channel.", "")
+HEADER = "| plant | book | video | check | MuJoCo vs the book |"
+RULE = "| --- | --- | --- | --- | --- |"
+ROW = re.compile(r"\| `([^`|]+)` \|")  # a plant's row: its first cell is the plant's name, in backticks
+
+
+def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=None, plants=None,
+        field: str = "output folder") -> int:
+    """The tour; returns the exit status. ``plants`` None: every plant, the gallery page rewritten;
+    else those plants only (names, in any order), merged into the gallery in ``out`` (the page is
+    rewritten after each plant, so it always lists the files as they are). Everything is checked before
+    any work: the names (UnknownPlantError with the closest), the video arguments, the folder, and the
+    page to merge into. Progress goes to ``stream`` (default: sys.stderr)."""
+    stream = sys.stderr if stream is None else stream
+    merge = plants is not None
+    plants = select(plants) if merge else names()
+    out = prepare_folder(out, plants, fps, size, seconds, field=field)
+    rows = read_gallery(out, field) if merge else {}
+    for name in rows:
+        if name not in names():
+            print(f"gallery: keeping the row of {name!r}, which is not a registered plant (a full "
+                  "`dynmodels tour` drops it)", file=stream, flush=True)
+    results = []
     for i, name in enumerate(plants, 1):
         t0 = time.perf_counter()
         plant = load(name)
@@ -35,18 +65,48 @@ def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=sys.stderr
         with atomic_path(out / f"{name}.png") as tmp:
             mediapy.write_image(tmp, poster)
         plot.plot(name, out / f"{name}_check.png")
+        for figure in plant.figures:  # the book's figures the plant draws, beside its own plots
+            plot.plot(figure, out / f"{figure}.png")
         passed = all(r.passed for r in res)
         worst = max((r.error for r in res if r.check == "trajectory"), default=float("nan"))
         kind = "MuJoCo" if isinstance(plant, MujocoPlant) else "scipy"
-        rows.append((name, plant.section, plant.equations, kind, worst, passed, len(res)))
+        rows[name] = _row(name, plant.section, plant.equations, kind, worst, passed, len(res))
+        if merge:
+            _gallery(out, rows)
         print(f"[{i}/{len(plants)}] {name}: done in {time.perf_counter() - t0:.1f} s", file=stream, flush=True)
-    plot.plot("exercise_1_5", out / "exercise_1_5.png")
     print(check.table(results))
     _gallery(out, rows)
+    if merge:
+        print(f"gallery: merged {', '.join(plants)} into {out / PAGE}, which shows {len(rows)} plant"
+              f"{'' if len(rows) == 1 else 's'}", file=stream)
     failed = [r for r in results if not r.passed]
     if failed:
         print(f"\n{len(failed)} of {len(results)} checks FAILED", file=stream)
     return 1 if failed else 0
+
+
+def select(plants, field: str = "plants") -> tuple[str, ...]:
+    """``plants`` (plant names; one name may be a plain string) checked against the registry: an unknown
+    name raises UnknownPlantError with the closest names. Duplicates dropped, in registry order."""
+    if isinstance(plants, str):
+        plants = (plants,)
+    try:
+        plants = list(plants)
+    except TypeError:
+        raise InputError(f"{field} must be a list of plant names, got {plants!r}") from None
+    registered = names()
+    if not plants:
+        raise InputError(f"{field} must name at least one plant; plants: {', '.join(registered)}")
+    for name in plants:
+        if not isinstance(name, str):
+            raise UnknownPlantError(f"{field}: a plant name must be a string, got {name!r}; plants: "
+                                    f"{', '.join(registered)}")
+        try:
+            plant_class(name)
+        except UnknownPlantError as err:
+            raise UnknownPlantError(f"{field}: {err}") from None
+    return tuple(n for n in registered if n in plants)
+
 
 def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder") -> Path:
     """The gallery folder, checked before any work and then created: the video arguments (an MP4 needs
@@ -63,17 +123,54 @@ def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder"
     return out
 
 
-def _gallery(out: Path, rows) -> None:
-    lines = ["# dynmodels gallery", "",
-             "Written by `dynmodels tour` (`make demo`): for each plant a frame of its video (click for the "
-             "MP4), its cross-check against the book, and a plot of MuJoCo (or scipy) against the book's "
-             "ODE with the error on a log axis. The run is the plant's check run: its check state and an "
-             "input that excites every channel.", "",
-             "| plant | book | video | check | MuJoCo vs the book |", "| --- | --- | --- | --- | --- |"]
-    for name, section, eq, kind, worst, passed, n in rows:
-        verdict = f"{'pass' if passed else 'FAIL'}: {n} checks, trajectory error {worst:.1e} ({kind})"
-        lines.append(f"| `{name}` | {section}, {eq} | [![{name}]({name}.png)]({name}.mp4) | {verdict} | "
-                     f"[plot]({name}_check.png) |")
-    lines += ["", "Exercise 1.5's experiment (u = 0, road velocity d = 0.5 sin 6t): "
-              "![exercise 1.5](exercise_1_5.png)", ""]
-    write_atomic(out / "README.md", lambda fh: fh.write("\n".join(lines).encode()))
+def read_gallery(out, field: str = "output folder") -> dict[str, str]:
+    """The plant rows of the gallery page in folder ``out``, by plant name, each line exactly as written
+    (to merge into); {} when the folder has no page yet. A page that is not a tour's gallery (no plant
+    table, a line in the table that is not a plant's row, a plant twice) raises OutputError: a merge
+    never overwrites what it cannot read."""
+    path = Path(out) / PAGE
+    where = f"{field} {str(out)!r}: {PAGE}"
+    if not path.exists():
+        return {}
+    try:
+        lines = path.read_bytes().decode("utf-8").split("\n")
+    except (OSError, UnicodeDecodeError) as err:
+        raise OutputError(f"{where} cannot be read as a gallery page: {err}") from None
+    if HEADER not in lines or lines[lines.index(HEADER) + 1:][:1] != [RULE]:
+        raise OutputError(f"{where} is not a dynmodels gallery (no plant table: the line {HEADER!r} followed "
+                          f"by {RULE!r}); give a folder without one, or move it")
+    rows = {}
+    for number, line in enumerate(lines[lines.index(HEADER) + 2:], lines.index(HEADER) + 3):
+        if not line.startswith("|"):
+            break
+        match = ROW.match(line)
+        if not match:
+            raise OutputError(f"{where} line {number}: a row of the plant table must start with the plant's "
+                              f"name as | `name` |, got {line[:60]!r}")
+        if match.group(1) in rows:
+            raise OutputError(f"{where} line {number}: plant {match.group(1)!r} has a second row")
+        rows[match.group(1)] = line
+    return rows
+
+
+def _row(name, section, eq, kind, worst, passed, n) -> str:
+    verdict = f"{'pass' if passed else 'FAIL'}: {n} checks, trajectory error {worst:.1e} ({kind})"
+    return (f"| `{name}` | {section}, {eq} | [![{name}]({name}.png)]({name}.mp4) | {verdict} | "
+            f"[plot]({name}_check.png) |")
+
+
+def page(rows: dict[str, str]) -> str:
+    """The gallery page of ``rows`` (plant name -> its table row): registered plants in registry order,
+    then any others by name; below the table the figures of the plants that have rows."""
+    order = {name: i for i, name in enumerate(names())}
+    ordered = sorted(rows, key=lambda name: (order.get(name, len(order)), name))
+    lines = [*PREAMBLE, HEADER, RULE, *(rows[name] for name in ordered)]
+    for name in ordered:
+        for figure, caption in plant_class(name).figures.items() if name in registry() else ():
+            lines += ["", f"{caption}: ![{figure}]({figure}.png)"]
+    return "\n".join(lines + [""])
+
+
+def _gallery(out: Path, rows: dict[str, str]) -> None:
+    text = page(rows)
+    write_atomic(out / PAGE, lambda fh: fh.write(text.encode()))

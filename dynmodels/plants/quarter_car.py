@@ -45,8 +45,7 @@ class QuarterCar(MujocoPlant):
     convergence_dt = {"rk4": 0.004, "euler": 0.0005}
     convergence_t_final = 2.0
 
-    figures = {"exercise_1_5": "Exercise 1.5's experiment: x0 = 0, F_a = 0, road velocity d = 0.5 sin 6t "
-                               "over [0, 5] s, the model's dt"}
+    figures = {"exercise_1_5": "Exercise 1.5's experiment (u = 0, road velocity d = 0.5 sin 6t)"}
 
     def edit_spec(self, spec):
         p = self.params

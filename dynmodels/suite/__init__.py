@@ -4,11 +4,13 @@
     >>> env = suite.load("cartpole", "swingup", task_kwargs={"random": 0, "preset": "frictionless"})
     >>> suite.ALL_TASKS   # (("cartpole", "balance"), ...)
 
-One module a plant (a domain): a ``Physics`` subclass with named accessors, small ``Task`` classes and a
-tagged ``SUITE`` of task constructors. The physics is the Plant's own MjModel: ``task_kwargs`` may carry
-``preset`` and ``params`` (as for ``dynmodels.load``), ``random`` (None, an integer seed, a numpy
-RandomState or Generator) and ``time_limit`` (seconds > 0); ``environment_kwargs`` those of dm_control's
-``control.Environment`` (``base.ENVIRONMENT_KWARGS``). Bad arguments and actions raise DynmodelsErrors.
+One module a plant (a domain), found by existing (``dynmodels/suite/<plant>.py``): a ``Physics`` subclass
+with named accessors, small ``Task`` classes and a tagged ``SUITE`` of task constructors. Every MuJoCo
+plant has a domain or is listed in ``NO_DOMAIN`` with its reason (tests/test_suite.py asserts it). The
+physics is the Plant's own MjModel: ``task_kwargs`` may carry ``preset`` and ``params`` (as for
+``dynmodels.load``), ``random`` (None, an integer seed, a numpy RandomState or Generator) and
+``time_limit`` (seconds > 0); ``environment_kwargs`` those of dm_control's ``control.Environment``
+(``base.ENVIRONMENT_KWARGS``). Bad arguments and actions raise DynmodelsErrors.
 """
 
 from __future__ import annotations
@@ -23,6 +25,12 @@ from ..params import closest
 from . import base
 
 _SKIP = {"base"}  # the shared layer; every other module is a domain
+
+# The MuJoCo plants without a dm_control domain, each as (plant, why: one line). Keep it empty: a new
+# MuJoCo plant gets dynmodels/suite/<plant>.py (a Physics, a Task and a SUITE, as in mass_spring_damper.py)
+# or an entry here; `load` quotes the reason.
+NO_DOMAIN: tuple[tuple[str, str], ...] = ()
+
 DOMAINS = {info.name: importlib.import_module(f"{__name__}.{info.name}")
            for info in pkgutil.iter_modules(__path__) if info.name not in _SKIP}
 ALL_TASKS = tuple(sorted((d, t) for d, module in DOMAINS.items() for t in module.SUITE))
@@ -40,7 +48,9 @@ def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None):
     """
     if not isinstance(plant, str) or plant not in DOMAINS:
         hint = ""
-        if isinstance(plant, str) and plant in _dynmodels.names():
+        if isinstance(plant, str) and plant in dict(NO_DOMAIN):
+            hint = f" ({plant} has no dm_control domain yet: {dict(NO_DOMAIN)[plant]})"
+        elif isinstance(plant, str) and plant in _dynmodels.names():
             hint = f" ({plant} is integrated by scipy, not MuJoCo, and has no dm_control domain)"
         name = plant if isinstance(plant, str) else ""
         raise UnknownPlantError(f"no dm_control domain {plant!r}{hint or closest(name, DOMAINS)}; domains: "
