@@ -155,7 +155,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
             for j in range(n_frames):
                 target = min(len(t) - 1, int(round(j / fps / dt)))
                 while k < target:
-                    _, x = step(plant, m, d, held, k, t, x, dt)  # the same steps as simulate's
+                    _, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
                     k += 1
                 plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
                 renderer.update_scene(d, camera=cam)

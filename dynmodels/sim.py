@@ -189,7 +189,7 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
                        "preset": plant.preset}, plant.signals(qpos, qvel, act))
 
 
-def step(plant, m, d, held, k, t, x, dt=None):  # dt: unused, the step is m's timestep
+def step(plant, m, d, held, k, t, x):
     """One held-input step k from book state x: (u_k, the next book state); a MuJoCo warning or a
     non-finite state raises SimulationError with the step's time and starting state."""
     u = held.at(k, t[k], x)
