@@ -48,7 +48,7 @@ def step_count(t_final: float, dt: float) -> tuple[int, bool]:
     n = round(ratio)
     if n >= 1 and abs(n * dt - t_final) <= 1e-9 * t_final:
         return n, False
-    return math.floor(t_final / dt) + 1, True
+    return math.floor(ratio) + 1, True
 
 
 def time_grid(t_final, dt, t0=0.0) -> np.ndarray:
@@ -124,8 +124,8 @@ class HeldInput:
     @classmethod
     def build(cls, u, n_steps: int, names: tuple[str, ...], plant: str = "the plant") -> "HeldInput":
         m = len(names)
-        if m == 0 and u is not None and not (np.ndim(u) >= 1 and np.size(u) == 0 and not callable(u)):
-            raise InputError(f"{plant} has no inputs; u must be None, got {u!r}"[:300])
+        if m == 0 and u is not None and (callable(u) or np.size(u)):  # an empty array is no input
+            raise InputError(f"{plant} has no inputs; u must be None, got {u!r}")
         if callable(u):
             _check_feedback(u)
             return cls(names, feedback=u)

@@ -191,16 +191,8 @@ class Plant:
         if rhs is None:
             raise InputError(f"source must be 'book', 'truth' or 'mujoco', got {source!r}")
 
-        def jac(fun, z):
-            cols = []
-            for i in range(len(z)):
-                h = 1e-6 * max(1.0, abs(z[i]))
-                e = np.zeros_like(z)
-                e[i] = h
-                cols.append((fun(z + e) - fun(z - e)) / (2 * h))
-            return np.array(cols).T.reshape(len(x), len(z)) if cols else np.zeros((len(x), 0))
-
-        return jac(lambda xx: rhs(xx, u), x), jac(lambda uu: rhs(x, uu), u)
+        return (_reference.central_jacobian(lambda xx: rhs(xx, u), x, len(x)),
+                _reference.central_jacobian(lambda uu: rhs(x, uu), u, len(x)))
 
     def _mujoco_rhs(self, x, u):
         raise InputError(f"{self.name} is not a MuJoCo plant; use source='book'")

@@ -153,15 +153,16 @@ def _bounds(plant, to) -> tuple[list, list]:
     return [v if v == v else -math.inf for v in low], [v if v == v else math.inf for v in high]
 
 
-def _jacobian(rhs, t, z, u) -> np.ndarray:
-    """The Jacobian of rhs(t, z, u) in z by central differences (relative step 1e-6)."""
+def central_jacobian(fun, z: np.ndarray, rows: int) -> np.ndarray:
+    """The (rows, len(z)) Jacobian of fun(z) by central differences (relative step 1e-6): the one
+    used by Plant.linearize and by the stiffness check here."""
     cols = []
     for i in range(len(z)):
         h = 1e-6 * max(1.0, abs(z[i]))
-        e = np.zeros(len(z))
+        e = np.zeros_like(z)
         e[i] = h
-        cols.append((np.asarray(rhs(t, z + e, u), float) - np.asarray(rhs(t, z - e, u), float)) / (2 * h))
-    return np.array(cols).T
+        cols.append((np.asarray(fun(z + e), float) - np.asarray(fun(z - e), float)) / (2 * h))
+    return np.array(cols).T.reshape(rows, len(z))
 
 
 def check_stiffness(plant, rhs, method, t0, z0, u0, longest) -> None:
@@ -171,7 +172,7 @@ def check_stiffness(plant, rhs, method, t0, z0, u0, longest) -> None:
         return
     radius, per_step = EXPLICIT_METHODS[method]
     with np.errstate(all="ignore"):
-        J = _jacobian(rhs, t0, np.asarray(z0, float), u0)
+        J = central_jacobian(lambda z: rhs(t0, z, u0), np.asarray(z0, float), len(z0))
     if not np.isfinite(J).all():
         return  # f overflows next to x0: the state guard names it at the first evaluation
     lam, vectors = np.linalg.eig(J)
@@ -205,8 +206,7 @@ def _segments(u: np.ndarray):
     return zip(edges[:-1], edges[1:])
 
 
-def _solve(plant, rhs, t_eval, z, uk, method, rtol, atol, bounds=None, back=_identity):
-    bounds = bounds or _bounds(plant, _identity)
+def _solve(plant, rhs, t_eval, z, uk, method, rtol, atol, bounds, back):
     guard = _Guard(plant, rhs, method, (float(t_eval[0]), float(t_eval[-1])), bounds, back)
     sol = solve_ivp(guard, (t_eval[0], t_eval[-1]), z, method=method, t_eval=t_eval, args=(uk,),
                     rtol=rtol, atol=atol)
@@ -252,14 +252,13 @@ def integrate(plant, x0, t_final, u, dt, t0, *, method="DOP853", rtol=RTOL, atol
         u_held = held.array
         segments = list(_segments(u_held)) if len(u_held) else []
         longest = max((t[b] - t[a] for a, b in segments), default=0.0)
-        u0 = u_held[0] if len(u_held) else np.zeros(len(plant.inputs))
-        check_stiffness(plant, rhs, method, t[0], z[0], u0, longest)
+        check_stiffness(plant, rhs, method, t[0], z[0], held.first(), longest)
         for a, b in segments:
             z[a + 1:b + 1] = solve(a, b, u_held[a])[1:]
     else:
         u_held = np.empty((len(t) - 1, len(plant.inputs)))
         # a feedback law is not called before the run (it may keep state): the stiffness at u = 0
-        check_stiffness(plant, rhs, method, t[0], z[0], np.zeros(len(plant.inputs)), float(np.diff(t).max()))
+        check_stiffness(plant, rhs, method, t[0], z[0], held.first(), float(np.diff(t).max()))
         for k in range(len(t) - 1):
             u_held[k] = held.at(k, t[k], back(z[k]))
             z[k + 1] = solve(k, k + 1, u_held[k])[-1]
