@@ -39,7 +39,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .errors import SimulationError
 from .inputs import prepare
@@ -207,6 +206,8 @@ def _segments(u: np.ndarray):
 
 
 def _solve(plant, rhs, t_eval, z, uk, method, rtol, atol, bounds, back):
+    from scipy.integrate import solve_ivp  # here, not at import: scipy.integrate is half of `import dynmodels`
+
     guard = _Guard(plant, rhs, method, (float(t_eval[0]), float(t_eval[-1])), bounds, back)
     sol = solve_ivp(guard, (t_eval[0], t_eval[-1]), z, method=method, t_eval=t_eval, args=(uk,),
                     rtol=rtol, atol=atol)

@@ -255,3 +255,17 @@ def test_concurrent_runs_are_bit_identical_to_serial_ones_and_restore_the_pointe
     assert not errors
     assert all(_same_traj(a, b) for a, b in zip(serial, got))
     assert (None if slot is None else slot.value) == before and sim._timer_depth == 0
+
+
+def test_import_dynmodels_leaves_scipy_integrate_for_the_first_reference():
+    """scipy.integrate (half of `import dynmodels` when imported eagerly) loads with the first scipy run."""
+    import subprocess
+    import sys
+
+    code = ("import sys, dynmodels\n"
+            "before = 'scipy.integrate' in sys.modules\n"
+            "dynmodels.load('first_order').simulate(t_final=0.1)  # scipy LSODA\n"
+            "print(before, 'scipy.integrate' in sys.modules)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "True"]
