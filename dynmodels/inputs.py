@@ -164,3 +164,98 @@ def prepare(plant, x0, t_final, u, dt, t0):
     limits.check_size("steps", t_final / dt, plant.bytes_per_step(), "shorten t_final or raise dt")
     t = time_grid(t_final, dt, t0)
     return x0, t, dt, HeldInput.build(u, len(t) - 1, plant.inputs, plant.name)
+
+
+# --- batches ------------------------------------------------------------------------------------------
+
+def is_batch(x0, u) -> bool:
+    """Whether (x0, u) ask for a batch of runs: an (B, n) x0 or an (B, N, m) u array."""
+    return np.ndim(x0) == 2 or (u is not None and not callable(u) and np.ndim(u) == 3)
+
+
+def _check_batch_feedback(u) -> None:
+    try:
+        inspect.signature(u).bind(0.0, np.zeros((1, 1)))
+    except TypeError as err:
+        name = getattr(u, "__qualname__", type(u).__name__)
+        raise InputError(f"u must be a vectorised callable u(t, X) of the time and the (B, n) book states, "
+                         f"returning (B, m); {name} cannot be called with two arguments ({err})") from None
+    except ValueError:
+        pass
+
+
+@dataclass
+class BatchInput:
+    """The per-step inputs of B runs: ``array`` (B, N, m), or ``feedback`` u(t, X) -> (B, m) of the (B, n)
+    book states (one vectorised call per step for the whole batch)."""
+
+    names: tuple[str, ...]
+    batch: int
+    array: np.ndarray | None = None
+    feedback: Callable | None = None
+
+    @classmethod
+    def build(cls, u, batch: int, n_steps: int, names: tuple[str, ...], plant: str = "the plant") -> BatchInput:
+        m = len(names)
+        if callable(u):
+            if m == 0:
+                raise InputError(f"{plant} has no inputs; u must be None, got {u!r}")
+            _check_batch_feedback(u)
+            return cls(names, batch, feedback=u)
+        if u is not None and np.ndim(u) == 3:
+            arr = _input_values(u, (batch, n_steps, m), names, "u (batch array)")
+            return cls(names, batch, array=np.ascontiguousarray(arr))
+        one = HeldInput.build(u, n_steps, names, plant).array  # None, constant or (N, m): the same for each run
+        return cls(names, batch, array=np.ascontiguousarray(np.broadcast_to(one, (batch, n_steps, m))))
+
+    def at(self, k: int, t: float, X: np.ndarray) -> np.ndarray:
+        """The (B, m) inputs held over step k, which starts at time t in book states X (B, n)."""
+        if self.array is not None:
+            return self.array[:, k]
+        value = self.feedback(t, X.copy())
+        return _input_values(value, (self.batch, len(self.names)), self.names, f"u(t, X) at t = {t:.6g} s")
+
+    def first(self) -> np.ndarray:
+        """(B, m): the first step's inputs where known before the run (zero for feedback)."""
+        if self.array is not None and self.array.shape[1]:
+            return self.array[:, 0]
+        return np.zeros((self.batch, len(self.names)))
+
+
+def state_batch(x0, plant, batch: int | None) -> np.ndarray:
+    """(B, n) finite initial states: an (B, n) array, or one state (or None: ``plant.x0``) for each of
+    ``batch`` runs; each row passes ``plant.check_state``."""
+    names = plant.states
+    if x0 is None or np.ndim(x0) < 2:
+        one = plant.x0 if x0 is None else state_vector(x0, names)
+        X0 = np.tile(one, (batch, 1))
+    else:
+        X0 = _float_array(x0, "x0", f"an (B, {len(names)}) array of initial states {names}")
+        if X0.ndim != 2 or X0.shape[1] != len(names) or not len(X0):
+            raise InputError(f"x0 must have shape (B, {len(names)}) with B >= 1 for the states {names}, "
+                             f"got shape {X0.shape}")
+        bad = ~np.isfinite(X0)
+        if bad.any():
+            b, i = np.argwhere(bad)[0]
+            raise InputError(f"x0 must be finite; run {b}: {names[i]} = {float(X0[b, i])!r}")
+    for b, row in enumerate(X0):
+        try:
+            plant.check_state(row)
+        except InputError as err:
+            raise InputError(f"x0 run {b}: {err}") from None
+    return X0
+
+
+def prepare_batch(plant, x0, t_final, u, dt, t0):
+    """``prepare`` for a batch: (X0 (B, n), the time grid, dt, BatchInput). B is x0's first axis, or u's
+    when x0 is one state (or None) and u is an (B, N, m) array; the size check counts every run."""
+    batch = len(x0) if np.ndim(x0) == 2 else int(np.shape(u)[0])
+    if batch < 1:
+        raise InputError("a batch needs at least one run: x0 has shape (0, n)")
+    X0 = state_batch(x0, plant, batch)
+    dt = plant.dt if dt is None else finite_number(dt, "dt")
+    t_final = finite_number(plant.t_final if t_final is None else t_final, "t_final")
+    limits.check_size("steps", len(X0) * t_final / dt, plant.bytes_per_step(),
+                      "shorten t_final, raise dt or run fewer at once")
+    t = time_grid(t_final, dt, t0)
+    return X0, t, dt, BatchInput.build(u, len(X0), len(t) - 1, plant.inputs, plant.name)

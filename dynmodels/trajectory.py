@@ -202,7 +202,11 @@ def write_atomic(path, write, field: str = "output file") -> Path:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """``t`` (N+1,), ``x`` (N+1, n) in the book's state order, ``u`` (N, m): u[k] is held on [t[k], t[k+1])."""
+    """``t`` (N+1,), ``x`` (N+1, n) in the book's state order, ``u`` (N, m): u[k] is held on [t[k], t[k+1]).
+
+    A batch of B runs on one time grid (``simulate`` or ``reference`` from an (B, n) ``x0``) has a leading
+    batch axis: ``x`` (B, N+1, n), ``u`` (B, N, m), signals (B, N+1); ``traj[i]`` is run i alone and
+    ``traj["theta"]`` is (B, N+1). ``batch`` is B, or None for a single run."""
 
     t: np.ndarray
     x: np.ndarray
@@ -212,22 +216,42 @@ class Trajectory:
     plant: str = ""
     source: str = ""  # "mujoco", "reference", "scipy" or "closed form"
     meta: dict = field(default_factory=dict)
-    signals: dict = field(default_factory=dict)  # name -> (N+1,): MuJoCo quantities beside x (a path)
+    signals: dict = field(default_factory=dict)  # name -> (N+1,) or (B, N+1): MuJoCo quantities beside x
 
     def __post_init__(self):
         n, m = len(self.states), len(self.inputs)
-        if self.t.ndim != 1 or self.x.shape != (len(self.t), n) or self.u.shape != (len(self.t) - 1, m):
+        lead = self.x.shape[:1] if self.x.ndim == 3 else ()
+        if (self.t.ndim != 1 or self.x.shape != (*lead, len(self.t), n)
+                or self.u.shape != (*lead, len(self.t) - 1, m)):
             raise ValueError(f"inconsistent trajectory shapes t {self.t.shape}, x {self.x.shape}, "
                              f"u {self.u.shape} for (states, inputs) = ({n}, {m})")
-        if any(np.shape(v) != self.t.shape for v in self.signals.values()):
-            raise ValueError(f"signals must have the shape of t {self.t.shape}")
+        if any(np.shape(v) != (*lead, *self.t.shape) for v in self.signals.values()):
+            raise ValueError(f"signals must have the shape {(*lead, *self.t.shape)} of x without its last axis")
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        """One state (N+1,), input (N,) or signal (N+1,) by name."""
+    @property
+    def batch(self) -> int | None:
+        """B, the number of runs of a batched trajectory; None for a single run."""
+        return self.x.shape[0] if self.x.ndim == 3 else None
+
+    def __len__(self) -> int:
+        """B for a batch; a single run has no length (it is not a sequence of runs)."""
+        if self.batch is None:
+            raise TypeError("a single-run Trajectory has no len(); len(traj.t) is its number of samples")
+        return self.batch
+
+    def __getitem__(self, key):
+        """One state (.., N+1), input (.., N) or signal (.., N+1) by name; in a batch, run ``key`` by index."""
+        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+            if self.batch is None:
+                raise TypeError(f"a single-run Trajectory is indexed by a state, input or signal name, got {key!r}")
+            i = range(self.batch)[key]  # IndexError beyond the batch, negative indices as usual
+            return Trajectory(self.t, self.x[i], self.u[i], self.states, self.inputs, self.plant, self.source,
+                              dict(self.meta), {k: v[i] for k, v in self.signals.items()})
+        name = key
         if name in self.states:
-            return self.x[:, self.states.index(name)]
+            return self.x[..., self.states.index(name)]
         if name in self.inputs:
-            return self.u[:, self.inputs.index(name)]
+            return self.u[..., self.inputs.index(name)]
         if name in self.signals:
             return self.signals[name]
         raise KeyError(f"{name!r} is neither a state {self.states}, an input {self.inputs} nor a signal "
@@ -243,13 +267,19 @@ class Trajectory:
 
     def estimate_bytes(self) -> float:
         """At least how large ``save`` makes the file (``estimate_bytes``)."""
-        return estimate_bytes(len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
+        runs = self.batch or 1
+        return estimate_bytes(runs * len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
 
     def save(self, path, *, field: str = "output file") -> Path:
         """Write ``.csv`` (one row per sample; the last row's inputs are empty) or ``.npz``, atomically.
         The path is checked first (``check_output``): a missing directory, a directory, a read-only or
-        full file system fail before anything is written, naming ``path`` (``field``: what to call it)."""
-        path = check_output(path, (".csv", ".npz"), self.estimate_bytes(), field=field)
+        full file system fail before anything is written, naming ``path`` (``field``: what to call it).
+        A batch saves as ``.npz`` only (its arrays keep the batch axis); ``traj[i].save`` writes one run."""
+        suffixes = (".npz",) if self.batch is not None else (".csv", ".npz")
+        if self.batch is not None and Path(os.fspath(path)).suffix.lower() == ".csv":
+            raise OutputError(f"{field} {str(path)!r}: a batch of {self.batch} runs saves as .npz (a CSV holds "
+                              f"one run: save traj[i] for run i)")
+        path = check_output(path, suffixes, self.estimate_bytes(), field=field)
         suffix = path.suffix.lower()
         if suffix == ".npz":
             signals = {f"signal_{k}": v for k, v in self.signals.items()}
