@@ -45,7 +45,7 @@ from mujoco import rollout
 
 from . import mjwarn, stability
 from .errors import InputError, SimulationError
-from .inputs import prepare, step_count
+from .inputs import BatchInput, HeldInput, is_batch, prepare, prepare_batch, state_vector, step_count
 from .trajectory import Trajectory
 
 _INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -259,11 +259,29 @@ def check_step(plant, m, x, u, t, before: bool = True) -> None:
     plant._stable_steps[key] = True
 
 
+def _recheck_samples(n: int) -> list[int]:
+    """The samples of a run of n steps where its step is checked again (RECHECKS of them, not x0)."""
+    return sorted(set(np.linspace(0, n - 1, RECHECKS + 1).astype(int).tolist()) - {0}) if n else []
+
+
 def _recheck(plant, m, t, x, u) -> None:
     """The step check at RECHECKS samples along a finished run (see check_step)."""
-    n = len(u)
-    for k in sorted(set(np.linspace(0, n - 1, RECHECKS + 1).astype(int).tolist()) - {0}):
+    for k in _recheck_samples(len(u)):
         check_step(plant, m, x[k], u[k], t[k], before=False)
+
+
+def _check_steps(plant, m, X, U, times, runs, before, batched, plant_index) -> None:
+    """``check_step`` at K book states X (K, n) with inputs U (K, m) at once (stability.stable_at): a
+    state that fails is checked again alone, which raises with its details and the run's index."""
+    qpos, qvel, act = (np.array(c) for c in zip(*(plant.to_mujoco(x) for x in X)))
+    ok = stability.stable_at(m, scratch(plant), qpos.reshape(len(X), -1), qvel.reshape(len(X), -1),
+                             act.reshape(len(X), -1), np.asarray(U, float).reshape(len(X), -1),
+                             float(m.opt.timestep))
+    for k in np.flatnonzero(~ok):
+        try:
+            check_step(plant, m, X[k], U[k], times[k], before)
+        except SimulationError as err:
+            raise _run_error(err, int(runs[k]) if batched else None, plant_index) from None
 
 
 def _state_text(plant, x) -> str:
@@ -277,6 +295,8 @@ def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
 
 
 def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
+    if is_batch(x0, u):
+        return _simulate_many([plant], x0, t_final, u, dt, t0, integrator)[0]
     t_final = plant.t_final if t_final is None else t_final
     x0, t, dt, held = prepare(plant, x0, t_final, u, dt, t0)
     _, short = step_count(float(t_final), dt)
@@ -315,6 +335,9 @@ def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
                                   nstep=n_full, state=rows[1:n_full + 1][None])
     if short:
         mujoco.mj_setState(m, d, rows[-2], _STATE)
+        # a cold constraint solver, as rollout starts each run: a batch's rows cannot carry rollout's
+        # warm start to their shortened steps, and the same rule keeps a single run bit-identical to them
+        d.qacc_warmstart[:] = 0
         d.ctrl[:] = held.array[-1]
         mujoco.mj_step(models[-1], d)
         mujoco.mj_getState(m, d, rows[-1], _STATE)
@@ -377,14 +400,251 @@ def _replay(plant, models, d, x0, t, held):
 
 
 def _split(m, states):
-    """qpos, qvel, act columns of full-physics state rows (layout: time, qpos, qvel, act, ...)."""
+    """qpos, qvel, act columns of full-physics state rows (..., nstate) (layout: time, qpos, qvel, act, ...)."""
     i = 1
-    qpos = states[:, i:i + m.nq]
+    qpos = states[..., i:i + m.nq]
     i += m.nq
-    qvel = states[:, i:i + m.nv]
+    qvel = states[..., i:i + m.nv]
     i += m.nv
-    return qpos, qvel, states[:, i:i + m.na]
+    return qpos, qvel, states[..., i:i + m.na]
 
 
 def _integrator_name(m) -> str:
     return next(k for k, v in _INTEGRATORS.items() if v == m.opt.integrator)
+
+
+# --- batches -----------------------------------------------------------------------------------------
+
+def cores() -> int:
+    """The CPU cores this process may run on (its affinity mask), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _pool_rollout() -> rollout.Rollout:
+    """This thread's persistent ``mujoco.rollout.Rollout`` with a pool of ``cores()`` threads (batches)."""
+    r = getattr(_threads, "pool", None)
+    if r is None or r.nthread != cores():
+        r = _threads.pool = rollout.Rollout(nthread=cores())
+    return r
+
+
+def _pool_datas(plant, n: int) -> list:
+    """``n`` MjData of the plant's model for this thread's pool (reused; rollout resets what it reads)."""
+    local = plant._scratch
+    datas = getattr(local, "pool_datas", None)
+    if datas is None or getattr(local, "pool_model", None) is not plant.model:
+        datas = local.pool_datas = []
+        local.pool_model = plant.model
+    while len(datas) < n:
+        datas.append(mujoco.MjData(plant.model))
+    return datas[:n]
+
+
+def simulate_many(plants, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> list[Trajectory]:
+    """MuJoCo runs of several plants of one class (one compiled model each: a parameter sweep) from the
+    same x0, one state (n,) or a batch (B, n), with the same u: one Trajectory per plant, batched when x0
+    or u is. All runs go through ONE ``mujoco.rollout`` call over a thread pool of ``cores()`` threads
+    (the models of one class have one size signature), and each run is bit-identical to
+    ``plants[i].simulate(x0[b], ...)``. ``dt`` None: the plants' own default step, which must agree."""
+    with mjwarn.capture():
+        return _simulate_many(plants, x0, t_final, u, dt, t0, integrator)
+
+
+def _check_plants(plants) -> list:
+    from .plant import MujocoPlant
+
+    plants = list(plants) if not isinstance(plants, MujocoPlant) else [plants]
+    if not plants:
+        raise InputError("plants must be a non-empty list of MuJoCo plants of one class")
+    cls = type(plants[0])
+    for i, p in enumerate(plants):
+        if not isinstance(p, MujocoPlant):
+            raise InputError(f"plants[{i}] must be a MuJoCo plant (dynmodels.MujocoPlant), got {type(p).__name__}")
+        if type(p) is not cls:
+            raise InputError(f"plants must be of one class: plants[0] is {cls.__name__}, plants[{i}] is "
+                             f"{type(p).__name__}")
+    return plants
+
+
+def _run_error(err: SimulationError, run: int | None, plant_index: int | None) -> SimulationError:
+    """``err`` with the run (and the plant of a sweep) that raised it named first; also as attributes
+    ``run`` and ``plant_index`` (None where there is one)."""
+    where = ", ".join(w for w in (f"plant {plant_index}" if plant_index is not None else "",
+                                  f"run {run}" if run is not None else "") if w)
+    out = SimulationError(f"{where}: {err}" if where else str(err), err.time, err.state)
+    out.run, out.plant_index = run, plant_index
+    return out
+
+
+def _simulate_many(plants, x0, t_final, u, dt, t0, integrator) -> list[Trajectory]:
+    plants = _check_plants(plants)
+    batched = is_batch(x0, u)
+    if dt is None:
+        steps = sorted({p.dt for p in plants})
+        if len(steps) > 1:
+            raise InputError(f"dt: the plants' default steps differ ({', '.join(f'{h:g}' for h in steps)} s); "
+                             f"pass one dt for every plant")
+    t_final = plants[0].t_final if t_final is None else t_final
+    if not batched and callable(u):  # one run per plant: the single-run law u(t, x), asked for each
+        law = u
+        u = lambda t, X: np.asarray(law(t, X[0].copy()), float)[None]  # noqa: E731
+    prepared = [prepare_batch(p, x0 if batched else np.atleast_2d(p.x0 if x0 is None else state_vector(x0, p.states)),
+                              t_final, u, dt, t0) for p in plants]
+    t, dt = prepared[0][1], prepared[0][2]
+    n_steps = len(t) - 1
+    _, short = step_count(float(t[-1] - t[0]), dt)
+    models = [p.model_for(None if dt == p.dt else dt, integrator) for p in plants]
+    for i, (p, m, (X0, _, _, held)) in enumerate(zip(plants, models, prepared)):
+        _check_steps(p, m, X0, held.first(), np.full(len(X0), t[0]), np.arange(len(X0)), True,
+                     batched, i if len(plants) > 1 else None)
+    feedback = prepared[0][3].feedback is not None
+    with stepping_without_timer():
+        if feedback:
+            runs = [_feedback_batch(p, m, X0, t, held, n_steps, short) for p, m, (X0, _, _, held)
+                    in zip(plants, models, prepared)]
+        else:
+            runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched)
+    out = []
+    for i, (p, m, (X0, _, _, _), (x, u_held, rows)) in enumerate(zip(plants, models, prepared, runs)):
+        ks = _recheck_samples(n_steps)
+        if ks:
+            B = len(X0)
+            _check_steps(p, m, x[:, ks].reshape(B * len(ks), -1), u_held[:, ks].reshape(B * len(ks), -1),
+                         np.tile(t[ks], B), np.repeat(np.arange(B), len(ks)), False, batched,
+                         i if len(plants) > 1 else None)
+        for b in range(len(X0)):
+            try:
+                x[b] = p.check_run(t, x[b], u_held[b])
+            except SimulationError as err:
+                raise _run_error(err, b if batched else None, i if len(plants) > 1 else None) from None
+        qpos, qvel, act = _split(m, rows)
+        traj = Trajectory(t, x, u_held, p.states, p.inputs, p.name, "mujoco",
+                          {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(p.params),
+                           "preset": p.preset}, p.signals(qpos, qvel, act))
+        out.append(traj if batched else traj[0])
+    return out
+
+
+def _initial_rows(plant, m, X0, U0, t0) -> np.ndarray:
+    """(B, nstate) full-physics initial states, made as a single run makes its own (bit for bit)."""
+    d = scratch(plant)
+    rows = np.empty((len(X0), mujoco.mj_stateSize(m, _STATE)))
+    for b in range(len(X0)):
+        mujoco.mj_resetData(m, d)
+        d.time = t0
+        set_state(plant, d, X0[b], U0[b])
+        mujoco.mj_getState(m, d, rows[b], _STATE)
+    return rows
+
+
+def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched):
+    """[(x, u, rows)] per plant of open-loop runs: every (plant, run) row in one pool rollout.
+
+    rollout stops stepping a row at its first warning and repeats that state to the end, so a warning
+    shows as a sample time that does not advance; one step more than needed is rolled out (and dropped)
+    so that a warning in the last needed step shows too. Such a row, or a non-finite one, is replayed
+    alone, step by step, to raise with its time and state."""
+    n_full = n_steps - short
+    sizes = [len(X0) for X0, _, _, _ in prepared]
+    nstate = mujoco.mj_stateSize(models[0], _STATE)
+    init = np.concatenate([_initial_rows(p, m, X0, held.array[:, 0] if n_steps else np.zeros((len(X0), m.nu)),
+                                         t[0]) for p, m, (X0, _, _, held) in zip(plants, models, prepared)])
+    total = len(init)
+    states = np.empty((total, n_full + 1, nstate))
+    if n_full:
+        control = np.empty((total, n_full + 1, models[0].nu))
+        row_models = []
+        r = 0
+        for m, (_, _, _, held), size in zip(models, prepared, sizes):
+            control[r:r + size, :n_full] = held.array[:, :n_full]
+            control[r:r + size, n_full] = held.array[:, n_full - 1]  # the extra step: see above
+            row_models += [m] * size
+            r += size
+        runner = _pool_rollout()
+        datas = _pool_datas(plants[0], max(1, runner.nthread))
+        runner.rollout(row_models, datas, init, control, control_spec=_CTRL, skip_checks=True,
+                       nstep=n_full + 1, state=states, chunk_size=None)
+    out, r = [], 0
+    for i, (p, m, (X0, _, _, held), size) in enumerate(zip(plants, models, prepared, sizes)):
+        rows = np.empty((size, len(t), nstate))
+        rows[:, 0] = init[r:r + size]
+        rows[:, 1:n_full + 1] = states[r:r + size, :n_full]
+        with run_data(p, m) as d:
+            if short:
+                last = copy.copy(m)
+                last.opt.timestep = t[-1] - t[-2]
+                for b in range(size):
+                    mujoco.mj_resetData(m, d)
+                    mujoco.mj_setState(m, d, rows[b, -2], _STATE)
+                    d.ctrl[:] = held.array[b, -1]
+                    mujoco.mj_step(last, d)
+                    mujoco.mj_getState(m, d, rows[b, -1], _STATE)
+                    if np.count_nonzero(d.warning.number):
+                        rows[b, -1, 0] = rows[b, -2, 0]  # flagged like a frozen rollout row below
+            qpos, qvel, act = _split(m, rows)
+            x = p.from_mujoco(qpos, qvel, act)
+            x[:, 0] = X0
+            times = np.concatenate([rows[:, :, 0], states[r:r + size, n_full:, 0]], axis=1) if n_full else \
+                rows[:, :, 0]
+            bad = ~(np.diff(times, axis=1) > 0).all(axis=1) | ~np.isfinite(x).reshape(size, -1).all(axis=1)
+            for b in np.flatnonzero(bad):
+                one = HeldInput(p.inputs, array=held.array[b])
+                models_b = [m] * n_steps
+                if short:
+                    models_b[-1] = last
+                try:
+                    _replay(p, models_b, d, X0[b], t, one)
+                except SimulationError as err:
+                    raise _run_error(err, int(b) if batched else None, i if len(plants) > 1 else None) from None
+        out.append((x, held.array, rows))
+        r += size
+    return out
+
+
+def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short):
+    """(x, u, rows) of a batch of feedback runs: one vectorised call u(t, X) -> (B, m) per step, then one
+    mj_step per run on its own MjData (kept across steps, as a single run keeps its own, so each run
+    is bit-identical to a single feedback run given the same inputs)."""
+    B = len(X0)
+    nstate = mujoco.mj_stateSize(m, _STATE)
+    x = np.empty((B, len(t), len(plant.states)))
+    u_held = np.empty((B, n_steps, len(plant.inputs)))
+    rows = np.empty((B, len(t), nstate))
+    x[:, 0] = X0
+    datas = [mujoco.MjData(plant.model) for _ in range(B)]
+    for b, d in enumerate(datas):
+        d.time = t[0]
+        set_state(plant, d, X0[b], np.zeros(m.nu))
+        mujoco.mj_getState(m, d, rows[b, 0], _STATE)
+    step_models = [m] * n_steps
+    if short:
+        step_models[-1] = copy.copy(m)
+        step_models[-1].opt.timestep = t[-1] - t[-2]
+    mj_step, get_state, from_mujoco = mujoco.mj_step, mujoco.mj_getState, plant.from_mujoco
+    for k in range(n_steps):
+        U = held.at(k, t[k], x[:, k])
+        mk = step_models[k]
+        for b, d in enumerate(datas):
+            d.ctrl[:] = U[b]
+            mj_step(mk, d)
+            if np.count_nonzero(d.warning.number):
+                err = None
+                try:
+                    _fail(plant, _warning(d) or "warning", t[k], x[b, k], mk.opt.timestep)
+                except SimulationError as e:
+                    err = e
+                raise _run_error(err, b, None)
+            get_state(m, d, rows[b, k + 1], _STATE)
+        qpos, qvel, act = _split(m, rows[:, k + 1])
+        x_next = from_mujoco(qpos, qvel, act)
+        if not np.isfinite(x_next).all():
+            b = int(np.argmin(np.isfinite(x_next).all(axis=1)))
+            try:
+                _fail(plant, "non-finite state", t[k], x[b, k], mk.opt.timestep)
+            except SimulationError as e:
+                raise _run_error(e, b, None) from None
+        u_held[:, k], x[:, k + 1] = U, x_next
+    return x, u_held, rows

@@ -65,30 +65,76 @@ def coordinate_names(m) -> list[str]:
 def jacobian(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
     """The continuous Jacobian of (qvel, qacc, act_dot) w.r.t. (dq, qvel, act), by central differences of
     ``mj_forward`` on the scratch data ``d`` (which it overwrites)."""
+    return jacobians(m, d, *(np.asarray(a, float)[None] for a in (qpos, qvel, act, ctrl)))[0]
+
+
+def jacobians(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
+    """``jacobian`` at K states at once: rows (K, nq), (K, nv), (K, na), (K, nu) -> (K, n, n). Each state's
+    differences start from a reset ``d`` (no warm start left from the state before), so each Jacobian
+    has the bits a single ``jacobian`` call gives it. The perturbed states are made for all K up front
+    and the loop holds only the mj_forward calls and the copies in and out (a batch's step check)."""
     nv, na = m.nv, m.na
-    base = (np.array(qpos, float), np.array(qvel, float), np.array(act, float))
-    mujoco.mj_resetData(m, d)  # no warm start left from earlier calls: the same answer every time
-
-    def rate(dq, v, a):
-        d.qpos[:] = base[0]
-        mujoco.mj_integratePos(m, d.qpos, dq, 1.0)
-        d.qvel[:], d.act[:], d.ctrl[:] = v, a, ctrl
-        mujoco.mj_forward(m, d)
-        return np.concatenate([d.qacc, d.act_dot])
-
     n = 2 * nv + na
-    z = np.concatenate([np.zeros(nv), base[1], base[2]])
-    A = np.zeros((n, n))
-    A[:nv, nv:2 * nv] = np.eye(nv)  # d(dq)/dt = qvel exactly
-    scale = np.concatenate([np.abs(base[0]) if m.nq == nv else np.ones(nv), np.abs(z[nv:])])
-    for i in range(n):
-        h = _EPS * max(1.0, scale[i])
-        zz = z.copy()
-        zz[i] += h
-        up = rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:])
-        zz[i] -= 2 * h
-        A[nv:, i] = (up - rate(zz[:nv], zz[nv:2 * nv], zz[2 * nv:])) / (2 * h)
+    K = len(qpos)
+    z = np.concatenate([np.zeros((K, nv)), qvel, act], axis=1)
+    scale = np.concatenate([np.abs(qpos) if m.nq == nv else np.ones((K, nv)), np.abs(z[:, nv:])], axis=1)
+    h = _EPS * np.maximum(1.0, scale)  # (K, n)
+    # zz[k, i, 0]: z[k] with coordinate i moved up by h; zz[k, i, 1]: then down by 2h (the same arithmetic
+    # as one state's loop: (z + h) - 2h, not z - h)
+    zz = np.repeat(np.repeat(z[:, None, None, :], n, axis=1), 2, axis=2)
+    i = np.arange(n)
+    up = z[:, i, ] + h
+    zz[:, i, 0, i] = up
+    zz[:, i, 1, i] = up - 2 * h
+    dq, v, a = zz[..., :nv], zz[..., nv:2 * nv], zz[..., 2 * nv:]
+    # each perturbed state as one row of (qpos, qvel, act), set by one mj_setState call in the loop;
+    # qpos = qpos0 moved by dq through mj_integratePos (for hinge and slide joints it adds dq, the bits of
+    # numpy's +, done here for all rows at once)
+    simple = m.nq == nv and bool(np.isin(m.jnt_type, (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)).all())
+    rows = np.empty((K, n, 2, m.nq + nv + na))
+    if simple:
+        rows[..., :m.nq] = qpos[:, None, None, :] + dq
+    else:
+        for k, j, side in np.ndindex(K, n, 2):
+            rows[k, j, side, :m.nq] = qpos[k]
+            mujoco.mj_integratePos(m, rows[k, j, side, :m.nq], dq[k, j, side], 1.0)
+    rows[..., m.nq:m.nq + nv], rows[..., m.nq + nv:] = v, a
+    spec = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT)
+    rates = np.empty((K, n, 2, nv + na))
+    forward, set_state, reset = mujoco.mj_forward, mujoco.mj_setState, mujoco.mj_resetData
+    ct, qacc, act_dot = d.ctrl, d.qacc, d.act_dot  # views, looked up once
+    for k in range(K):
+        reset(m, d)  # no warm start left from earlier calls: the same answer every time
+        ct[:] = ctrl[k]
+        for row, rate in zip(rows[k].reshape(2 * n, -1), rates[k].reshape(2 * n, -1)):
+            set_state(m, d, row, spec)
+            forward(m, d)
+            rate[:nv] = qacc
+            if na:
+                rate[nv:] = act_dot
+    A = np.zeros((K, n, n))
+    A[:, :nv, nv:2 * nv] = np.eye(nv)  # d(dq)/dt = qvel exactly
+    A[:, nv:, :] = np.swapaxes((rates[:, :, 0] - rates[:, :, 1]) / (2 * h[:, :, None]), 1, 2)
     return A
+
+
+def stable_at(m, d, qpos, qvel, act, ctrl, h: float) -> np.ndarray:
+    """(K,) bool: whether a step h of ``m``'s integrator is stable (as ``StepLimit.stable``) at each of K
+    states, with finite derivatives there. RK4 (the models' default) is decided from all K Jacobians at
+    once; the other integrators take one ``StepLimit`` each."""
+    if m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4:
+        out = np.empty(len(qpos), bool)
+        for k in range(len(qpos)):
+            limit = StepLimit(m, d, qpos[k], qvel[k], act[k], ctrl[k])
+            out[k] = limit.finite and limit.stable(h)
+        return out
+    A = jacobians(m, d, qpos, qvel, act, ctrl)
+    finite = np.isfinite(A).all(axis=(1, 2))
+    lam = np.linalg.eigvals(np.where(finite[:, None, None], A, 0.0))
+    scale = np.maximum(1.0, np.abs(lam).max(axis=1, initial=0.0))
+    growing = lam.real > 1e-6 * scale[:, None]
+    mu = np.where(growing, 0.0, np.abs(_rk4(h * lam)))
+    return finite & (mu.max(axis=1, initial=0.0) - 1.0 <= GROWTH_TOL)
 
 
 def _rk4(z):

@@ -60,6 +60,8 @@ def _reference(plant, traj, kw):
     x = [x0]
     rows = []
     for k in range(len(t) - 1):
+        if not feedback and models[k] is not m:
+            d.qacc_warmstart[:] = 0  # an open-loop run's shortened last step starts its solver cold (sim.py)
         d.ctrl[:] = np.asarray(u(t[k], x[-1].copy()), float) if feedback else traj.u[k]
         mujoco.mj_step(models[k], d)
         assert not np.count_nonzero(d.warning.number)
