@@ -19,12 +19,12 @@ if not os.environ.get("DISPLAY") and "MUJOCO_GL" not in os.environ:
 
 from .checkspec import CheckSpec  # noqa: E402
 from .errors import DynmodelsError, InputError, OutputError, ParameterError, SimulationError, UnknownPlantError  # noqa: E402
-from .gym import register as _register_gymnasium  # noqa: E402
+from .gym import register_when_gymnasium_is_imported as _register_gymnasium  # noqa: E402
 from .plant import MujocoPlant, Plant  # noqa: E402
 from .plants import plant_class, registry  # noqa: E402
 from .trajectory import Trajectory  # noqa: E402
 
-_register_gymnasium()  # every suite task as gymnasium.make("dynmodels/<plant>-<task>-v0"): dynmodels/gym.py
+_register_gymnasium()  # every suite task as gymnasium.make("dynmodels/<plant>-<task>-v0") (dynmodels/gym.py)
 
 __version__ = "0.1.0"
 __all__ = ["names", "load", "Plant", "MujocoPlant", "CheckSpec", "Trajectory", "DynmodelsError", "InputError",

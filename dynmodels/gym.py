@@ -5,9 +5,12 @@
     >>> obs, info = env.reset(seed=0)          # the same episode as task_kwargs={"random": 0}
     >>> gymnasium.make("dynmodels:dynmodels/pendulum-swingup-v0")   # a fresh process: imports dynmodels
 
-The ids are registered by ``import dynmodels`` (``register``, which imports only Gymnasium's registry:
-the task names are read from the source of ``dynmodels/suite/<plant>.py``, so dm_control loads on the
-first ``make``, not on import). ``gymnasium.make(id, task_kwargs=..., environment_kwargs=...,
+The ids are registered when both dynmodels and Gymnasium are imported, in either order, without
+``import dynmodels`` importing Gymnasium (it would add ~0.15 s to every import): ``import dynmodels``
+registers at once if Gymnasium's registry is loaded, and otherwise puts a one-shot finder on
+``sys.meta_path`` that registers right after ``gymnasium.envs.registration`` first runs (``register``
+imports only that registry; the task names are read from the source of ``dynmodels/suite/<plant>.py``,
+so dm_control loads on the first ``make``, not on import). ``gymnasium.make(id, task_kwargs=..., environment_kwargs=...,
 render_kwargs=...)`` passes them on to ``dynmodels.suite.load`` and the renderer.
 
 Built on Farama's shimmy: its ``DmControlCompatibilityV0`` installs beside the pinned mujoco and
@@ -36,13 +39,15 @@ dm_control's time limit (discount 1) is ``truncated=True``; a discount of 0 woul
 from __future__ import annotations
 
 import ast
+import importlib.abc
 import pkgutil
+import sys
+import threading
 from pathlib import Path
 
-from gymnasium.envs.registration import register as _register
-from gymnasium.envs.registration import registry
-
 __all__ = ["NAMESPACE", "DynmodelsEnv", "env_id", "tasks", "register", "observation_space"]  # noqa: F822 (__getattr__)
+
+REGISTRY = "gymnasium.envs.registration"
 
 NAMESPACE = "dynmodels"
 ENTRY_POINT = "dynmodels.gym:DynmodelsEnv"
@@ -78,10 +83,57 @@ def tasks() -> tuple[tuple[str, str], ...]:
 
 def register() -> None:
     """Register every task's id with Gymnasium (once: ids already registered are left as they are)."""
+    from gymnasium.envs.registration import register as _register
+    from gymnasium.envs.registration import registry
+
     for plant, task in tasks():
         name = env_id(plant, task)
         if name not in registry:
             _register(id=name, entry_point=ENTRY_POINT, kwargs={"plant": plant, "task": task})
+
+
+class _RegisterAfterImport(importlib.abc.MetaPathFinder):
+    """A one-shot finder: when ``gymnasium.envs.registration`` is imported, the spec the other finders
+    give it gets a loader that runs the module and then ``register`` (the finder removes itself first)."""
+
+    def find_spec(self, fullname, path, target=None):
+        if fullname != REGISTRY:
+            return None
+        with _hook_lock:
+            if self in sys.meta_path:
+                sys.meta_path.remove(self)
+        for finder in sys.meta_path:
+            spec = finder.find_spec(fullname, path, target) if hasattr(finder, "find_spec") else None
+            if spec is not None:
+                if spec.loader is not None and hasattr(spec.loader, "exec_module"):
+                    spec.loader = _ThenRegister(spec.loader)
+                return spec
+        return None
+
+
+class _ThenRegister(importlib.abc.Loader):
+    def __init__(self, loader):
+        self.loader = loader
+
+    def create_module(self, spec):
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module):
+        self.loader.exec_module(module)
+        register()
+
+
+_hook_lock = threading.Lock()
+
+
+def register_when_gymnasium_is_imported() -> None:
+    """Register now if Gymnasium's registry is loaded, else right after it loads (see the docstring)."""
+    if REGISTRY in sys.modules:
+        register()
+        return
+    with _hook_lock:
+        if not any(isinstance(f, _RegisterAfterImport) for f in sys.meta_path):
+            sys.meta_path.insert(0, _RegisterAfterImport())
 
 
 def observation_space(env):

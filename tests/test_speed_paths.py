@@ -259,15 +259,26 @@ def test_concurrent_runs_are_bit_identical_to_serial_ones_and_restore_the_pointe
     assert (None if slot is None else slot.value) == before and sim._timer_depth == 0
 
 
-def test_import_dynmodels_leaves_scipy_integrate_for_the_first_reference():
-    """scipy.integrate (half of `import dynmodels` when imported eagerly) loads with the first scipy run."""
+# What `import dynmodels` leaves for where it is used (issue 10: within 1.3x `import mujoco`; benchmarks/).
+LAZY = ("scipy.integrate", "scipy.linalg", "gymnasium", "matplotlib", "control", "dm_control", "xarray", "ray")
+
+
+def test_import_dynmodels_leaves_the_heavy_packages_for_their_first_use():
+    """scipy.integrate (half of `import dynmodels` when imported eagerly), Gymnasium (a quarter), matplotlib,
+    python-control, dm_control, xarray, Ray: none is imported by `import dynmodels`; scipy.integrate loads
+    with the first scipy run, and the Gymnasium ids are there once Gymnasium is imported, in either order."""
     import subprocess
     import sys
 
     code = ("import sys, dynmodels\n"
-            "before = 'scipy.integrate' in sys.modules\n"
+            f"print(*[m for m in {LAZY!r} if m in sys.modules] or ['none'])\n"
             "dynmodels.load('first_order').simulate(t_final=0.1)  # scipy LSODA\n"
-            "print(before, 'scipy.integrate' in sys.modules)\n")
+            "import gymnasium\n"
+            "print('scipy.integrate' in sys.modules, sum(i.startswith('dynmodels/') for i in gymnasium.registry))\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "True"]
+    imported, after = done.stdout.splitlines()
+    assert imported == "none"
+    from dynmodels.gym import tasks
+
+    assert after.split() == ["True", str(len(tasks()))]

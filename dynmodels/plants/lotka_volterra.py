@@ -49,7 +49,6 @@ populations are >= 0).
 """
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..checkspec import CheckResult
 from ..params import Param
@@ -102,6 +101,8 @@ class LotkaVolterra(Population):
         if g(x1s) >= 0:
             return float(x1s)
         z_low = min(np.log(x1s), -level / p["r2"]) - 1.0  # there -r2 z - level > r2: g > 0
+        from scipy.optimize import brentq  # here: scipy.optimize would slow `dynmodels --help` down
+
         return float(np.exp(brentq(lambda z: g(np.exp(z)), z_low, np.log(x1s), xtol=1e-14, rtol=1e-15)))
 
     def crash_x0(self) -> np.ndarray:
