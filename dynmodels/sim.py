@@ -350,29 +350,65 @@ def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
 
 
 def _feedback(plant, m, d, models, x0, t, held, n_steps):
-    """(x, u, full-physics rows) of a feedback run in ``d``, one Python step each: ``step`` with the
-    mjData views and bound methods looked up once (the same operations, so the same bits)."""
-    x = np.empty((len(t), len(plant.states)))
-    u_held = np.empty((n_steps, len(plant.inputs)))
+    """(x, u, full-physics rows) of a feedback run in ``d``, one Python step each, with as little beside
+    ``u(t, x)`` and ``mj_step`` as the checks allow (the same operations as ``step``, so the same bits):
+
+    * u's value: one ``np.asarray`` and a shape comparison per step; its finiteness is not looked at
+      per step, because MuJoCo itself warns (mjWARN_BADCTRL) at a non-finite ctrl, and then the
+      failing step's u is checked first so the error is the InputError a single check would raise;
+    * MuJoCo's warnings: one ``np.count_nonzero`` of the live counts; the states' finiteness once after
+      the loop (a NaN state that MuJoCo did not flag raises at the first step that made it);
+    * ``u`` gets the fresh book state ``from_mujoco`` made (no copy to protect x); the full-physics row
+      is recorded only for plants whose ``signals`` read it."""
+    nx, nu = len(plant.states), len(plant.inputs)
+    x = np.empty((len(t), nx))
+    u_held = np.empty((n_steps, nu))
     rows = np.empty((len(t), mujoco.mj_stateSize(m, _STATE)))
     x[0] = x0
     set_state(plant, d, x0, np.zeros(m.nu))
-    # np.count_nonzero is a plain C call: ~5x cheaper per step than ndarray.any()/.all()
-    get_state, mj_step, isfinite, count = mujoco.mj_getState, mujoco.mj_step, np.isfinite, np.count_nonzero
+    get_state, mj_step, asarray, count = mujoco.mj_getState, mujoco.mj_step, np.asarray, np.count_nonzero
     get_state(m, d, rows[0], _STATE)
+    record = type(plant).signals is not _base_signals()
     qpos, qvel, act, ctrl, warned = d.qpos, d.qvel, d.act, d.ctrl, d.warning.number
-    at, from_mujoco = held.at, plant.from_mujoco
+    law, from_mujoco, shape = held.feedback, plant.from_mujoco, (nu,)
+    x_k = x0.copy()
     for k in range(n_steps):
-        x_k = x[k]
-        u = at(k, t[k], x_k)
+        u = asarray(law(t[k], x_k), dtype=float)
+        if u.shape != shape:
+            held.at(k, t[k], x[k])  # raises the InputError a per-step check raises
         ctrl[:] = u
         mj_step(models[k], d)
-        x_next = from_mujoco(qpos, qvel, act)
-        if count(warned) or count(isfinite(x_next)) != x_next.size:
-            _fail(plant, _warning(d) or "non-finite state", t[k], x_k, models[k].opt.timestep)
-        u_held[k], x[k + 1] = u, x_next
-        get_state(m, d, rows[k + 1], _STATE)
+        u_held[k] = u
+        if count(warned):
+            _feedback_failure(plant, held, t, x, u_held, models, k, _warning(d) or "warning")
+        x_k = from_mujoco(qpos, qvel, act)
+        x[k + 1] = x_k
+        if record:
+            get_state(m, d, rows[k + 1], _STATE)
+    if not np.isfinite(x).all():
+        _feedback_failure(plant, held, t, x, u_held, models, n_steps, None)
+    if not record:
+        rows[1:] = np.nan  # not read: the plant records no signals
     return x, u_held, rows
+
+
+def _feedback_failure(plant, held, t, x, u_held, models, k, warning):
+    """Raise for a feedback run that failed: the first step up to k that made a non-finite state, else
+    step k, at which MuJoCo raised ``warning``; a non-finite u of that step is the InputError first."""
+    finite = np.isfinite(x[:k + 1]).all(axis=1)
+    if not finite.all():
+        k, warning = int(np.argmin(finite)) - 1, "non-finite state"
+    if not np.isfinite(u_held[k]).all():
+        from .inputs import _input_values
+
+        _input_values(u_held[k], (len(held.names),), held.names, f"u(t, x) at t = {t[k]:.6g} s")
+    _fail(plant, warning, t[k], x[k], models[k].opt.timestep)
+
+
+def _base_signals():
+    from .plant import MujocoPlant
+
+    return MujocoPlant.signals
 
 
 def step(plant, m, d, held, k, t, x):
