@@ -36,10 +36,26 @@ FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 GOAL_SINGLE = 0.95  # simulate(u=array) steps/s >= 0.95 x the C mj_step loop's
 GOAL_FIXED = 1.2  # a 100-step simulate <= 1.2 x a persistent Rollout.rollout of the same 100 steps
 GOAL_FEEDBACK = 1.5  # simulate(u=callable) <= 1.5 x a bare Python mj_step loop calling the same callable
+GOAL_BATCH = 0.8  # simulate(x0=(256, n)) state-steps/s >= 0.8 x cores x the C mj_step loop's steps/s
+GOAL_IMPORT = 1.3  # import dynmodels <= 1.3 x import mujoco (fresh interpreters)
+GOAL_HELP_S = 1.0  # dynmodels --help under 1 s
 
 FIXED_STEPS = 100
 FEEDBACK_STEPS = 500
 TIMER_STEPS = 500
+BATCH, BATCH_STEPS = 256, 1000
+# Parts in their own files beside this one, each with run() -> dict and report(dict) -> str.
+EXTRA_PARTS = ("reference_batch", "sweep")
+
+
+def extra_part(name: str):
+    """benchmarks/<name>.py as a module."""
+    import importlib
+
+    if str(HERE) not in sys.path:
+        sys.path.insert(0, str(HERE))
+    return importlib.import_module(name)
+
 
 
 # --------------------------------------------------------------------------------------------------
@@ -223,6 +239,28 @@ def bench_feedback(case: Case, rounds: int) -> dict:
 
 
 # --------------------------------------------------------------------------------------------------
+# 2c. Batches: simulate(x0=(B, n)) on the rollout thread pool against cores x the C loop.
+
+def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
+    from dynmodels import check, sim
+
+    p = case.plant
+    box = np.asarray(check.spec(p).state_box, float)
+    X0 = p.x0 + 0.2 * box * np.random.default_rng(0).uniform(-1, 1, (BATCH, len(p.states)))
+    t_final = BATCH_STEPS * case.dt
+    c_best = sim_best = 0.0
+    for _ in range(rounds):
+        c_best = max(c_best, run_loop(exe, case.files, BATCH_STEPS * 20, 2)["steps_per_s"])
+        elapsed, _ = timed(lambda: p.simulate(x0=X0, t_final=t_final))
+        sim_best = max(sim_best, BATCH * BATCH_STEPS / elapsed)
+    cores = sim.cores()
+    ratio = sim_best / (cores * c_best)
+    return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores,
+            "simulate_steps_per_s": sim_best, "c_loop_steps_per_s": c_best, "ratio": ratio,
+            "goal": f">= {GOAL_BATCH}", "meets": ratio >= GOAL_BATCH}
+
+
+# --------------------------------------------------------------------------------------------------
 # 3. Import time, fresh interpreters.
 
 def bench_import(repeats: int) -> dict:
@@ -235,8 +273,11 @@ def bench_import(repeats: int) -> dict:
         return best
 
     python, mj, dm = wall("pass"), wall("import mujoco"), wall("import dynmodels")
+    cli = wall("import sys; sys.argv = ['dynmodels', '--help']; from dynmodels.cli import main\n"
+               "try:\n    main()\nexcept SystemExit:\n    pass")
     return {"python_s": python, "mujoco_s": mj, "dynmodels_s": dm, "ratio": dm / mj,
-            "dynmodels_beyond_mujoco_s": dm - mj}
+            "dynmodels_beyond_mujoco_s": dm - mj, "help_s": cli, "goal": f"<= {GOAL_IMPORT}",
+            "meets": dm / mj <= GOAL_IMPORT, "help_goal": f"< {GOAL_HELP_S} s", "help_meets": cli < GOAL_HELP_S}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -316,12 +357,19 @@ def report(res: dict) -> str:
     out.append(table([[r["plant"], f"{r['simulate_ms']:.2f}", f"{r['bare_loop_ms']:.2f}", f"{r['ratio']:.2f}x",
                        r["goal"], verdict(r["meets"])] for r in res["feedback"]],
                      ["plant", "simulate", "bare loop", "ratio", "goal", ""]))
+    out += ["", f"2c. batch: simulate(x0=({BATCH}, n)) over {BATCH_STEPS} steps vs cores x C loop, state-steps/s"]
+    out.append(table([[r["plant"], f"{r['cores']}", f"{r['simulate_steps_per_s']:,.0f}",
+                       f"{r['cores'] * r['c_loop_steps_per_s']:,.0f}", f"{r['ratio']:.2f}x", r["goal"],
+                       verdict(r["meets"])] for r in res["batch"]],
+                     ["plant", "cores", "simulate", "cores x C", "ratio", "goal", ""]))
     imp = res["import"]
-    out += ["", "3. import time, fresh interpreter, best wall time (no goal in the issue)",
-            table([["python -c pass", f"{imp['python_s']:.3f} s", ""],
-                   ["import mujoco", f"{imp['mujoco_s']:.3f} s", "1.00x"],
-                   ["import dynmodels", f"{imp['dynmodels_s']:.3f} s", f"{imp['ratio']:.2f}x"]],
-                  ["", "wall", "vs mujoco"])]
+    out += ["", "3. start-up, fresh interpreter, best wall time",
+            table([["python -c pass", f"{imp['python_s']:.3f} s", "", "", ""],
+                   ["import mujoco", f"{imp['mujoco_s']:.3f} s", "1.00x", "", ""],
+                   ["import dynmodels", f"{imp['dynmodels_s']:.3f} s", f"{imp['ratio']:.2f}x", imp["goal"],
+                    verdict(imp["meets"])],
+                   ["dynmodels --help", f"{imp['help_s']:.3f} s", "", imp["help_goal"], verdict(imp["help_meets"])]],
+                  ["", "wall", "vs mujoco", "goal", ""])]
     out += ["", f"4. the bindings' mjcb_time vs NULL, us per step ({TIMER_STEPS} steps; no goal in the issue)"]
     rows = []
     for r in res["timer"]:
@@ -331,9 +379,13 @@ def report(res: dict) -> str:
                 rows.append([r["plant"], "Rollout" if k == "rollout" else "Python mj_step", f"{v['timer_us']:.2f}",
                              f"{v['null_us']:.2f}", f"{v['cost_us']:+.2f}", f"{v['slowdown']:.2f}x"])
     out.append(table(rows, ["plant", "loop", "timer", "NULL", "cost", "slowdown"]))
-    s, f, b = res["single"], res["fixed_cost"], res["feedback"]
-    out += ["", "summary: " + "; ".join(f"{what} {sum(r['meets'] for r in rs)}/{len(rs)} meet"
-                                        for what, rs in (("single", s), ("fixed cost", f), ("feedback", b)))]
+    for part in EXTRA_PARTS:
+        if part in res:
+            out += ["", extra_part(part).report(res[part])]
+    groups = (("single", res["single"]), ("fixed cost", res["fixed_cost"]), ("feedback", res["feedback"]),
+              ("batch", res["batch"]))
+    out += ["", "summary: " + "; ".join(f"{what} {sum(r['meets'] for r in rs)}/{len(rs)} meet" for what, rs in groups)
+            + f"; import {verdict(imp['meets'])}; --help {verdict(imp['help_meets'])}"]
     return "\n".join(out)
 
 
@@ -356,6 +408,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=4, help="interleaved rounds of the C loop and simulate; the "
                     "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many (default 4)")
     ap.add_argument("--out", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
+    ap.add_argument("--skip", nargs="*", choices=sorted(EXTRA_PARTS), help="leave out these parts")
     args = ap.parse_args(argv)
 
     after_mujoco = timer_state()
@@ -379,13 +432,19 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="dynmodels-bench-") as tmp:
         cases = [Case(dynmodels, n, Path(tmp)) for n in names]
         res["mjcb_time"]["during_runs"] = timer_state()
-        res["single"], res["fixed_cost"], res["feedback"], res["timer"] = [], [], [], []
+        res["single"], res["fixed_cost"], res["feedback"], res["batch"], res["timer"] = [], [], [], [], []
         for case in cases:
             print(f"bench: {case.name}", flush=True)
             res["single"].append(bench_single(case, exe, args.target_s, args.rounds))
             res["fixed_cost"].append(bench_fixed(case, args.rounds))
             res["feedback"].append(bench_feedback(case, args.rounds))
+            res["batch"].append(bench_batch(case, exe, max(2, args.rounds // 2)))
             res["timer"].append(bench_timer(case, 3 * args.rounds, python_loop=case.name == "pendulum"))
+    for part in EXTRA_PARTS:
+        if args.skip and part in args.skip:
+            continue
+        print(f"bench: {part} (benchmarks/{part}.py)", flush=True)
+        res[part] = extra_part(part).run()
     print("bench: import times", flush=True)
     res["import"] = bench_import(repeats=5)
     machine["loadavg_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
