@@ -19,7 +19,7 @@ import numpy as np
 from . import mjwarn, plugins, sim
 from . import reference as _reference
 from .errors import InputError, ParameterError, SimulationError
-from .inputs import state_vector, time_grid
+from .inputs import is_batch, state_vector, time_grid
 from .params import Param, resolve
 from .trajectory import Trajectory
 
@@ -62,6 +62,10 @@ class Plant:
     # |x| beyond it in a scipy run raises SimulationError (dynmodels.reference): products of states
     # (the populations' x_i x_j) overflow float64 near 1e154.
     state_limit: ClassVar[float] = 1e150
+    # The book's f is affine in (x, u) and independent of t (x_dot = A x + B u + c): its reference is the
+    # exact zero-order hold (dynmodels.reference.hold), not an integration. tests/test_reference_batch.py
+    # checks the flag against f for every plant, both ways.
+    linear: ClassVar[bool] = False
 
     def __init__(self, preset: str | None = None, **params):
         self.preset = preset
@@ -88,12 +92,14 @@ class Plant:
         return np.array(self.default_x0, dtype=float)
 
     def f(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The book's right-hand side x_dot = f(t, x, u)."""
+        """The book's right-hand side x_dot = f(t, x, u): x (n,) and u (m,) give (n,); columns x (n, B)
+        and u (m, B) give (n, B), column j bit for bit f of column j alone (a batch of runs)."""
         raise NotImplementedError
 
     def f_truth(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The exact equations of motion of the MuJoCo model where they are richer than the book's f
-        (a truth model beside the book's design model, e.g. the governor); by default the book's f."""
+        (a truth model beside the book's design model, e.g. the governor); by default the book's f.
+        Takes columns like ``f``."""
         return self.f(t, x, u)
 
     @property
@@ -140,8 +146,21 @@ class Plant:
 
     def reference(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, model="book") -> Trajectory:
         """The book's ODE integrated by scipy (DOP853, rtol = atol = 1e-12) on the same held input;
-        ``model="truth"``: the exact equations of the MuJoCo model (``f_truth``) instead."""
-        return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=self.rhs(model))
+        ``model="truth"``: the exact equations of the MuJoCo model (``f_truth``) instead.
+
+        A linear plant (``linear``) gets the exact solution instead, the zero-order hold
+        x_{k+1} = Ad x_k + Bd u_k + cd (``dynmodels.reference.hold``), for the book's model and for
+        "truth" where the plant has no other truth model (its f_truth is f).
+
+        A batch (``dynmodels.inputs.is_batch``: x0 (B, n), or u (B, N, m)) returns a batched Trajectory:
+        the B runs stacked into one solve_ivp per stretch of equal inputs, at tolerances scaled so that
+        every run meets rtol = atol = 1e-12 (``dynmodels.reference.integrate_batch``), or the hold on all
+        runs at once."""
+        rhs = self.rhs(model)
+        batch = is_batch(x0, u)
+        if self.linear and (model == "book" or not self.has_truth_model):
+            return (_reference.hold_batch if batch else _reference.hold)(self, x0, t_final, u, dt, t0)
+        return (_reference.integrate_batch if batch else _reference.integrate)(self, x0, t_final, u, dt, t0, rhs=rhs)
 
     # --- linear models ----------------------------------------------------------------------------
     def _operating_point(self, x, u):
@@ -341,10 +360,12 @@ class OdePlant(Plant):
     solver: ClassVar[dict] = {"method": "LSODA", "rtol": 1e-10, "atol": 1e-12}
 
     def coordinates(self, x0: np.ndarray):
+        """None, or (to, back, rhs) for the states x0 (n,), or for columns (n, B) of a batch's x0."""
         return None
 
     def exact_step(self, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
-        """The state h seconds after x with u held: the closed form, where one exists."""
+        """The state h seconds after x with u held: the closed form, where one exists. Takes columns
+        x (n, B), u (m, B) like ``f``, each the bits of its single call."""
         raise NotImplementedError
 
     @property
@@ -352,17 +373,26 @@ class OdePlant(Plant):
         return type(self).exact_step is not OdePlant.exact_step
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
+        """The book's ODE integrated by scipy with ``solver`` (the co-simulation); a batch (x0 (B, n) or
+        u (B, N, m)) as one stacked solve_ivp per stretch of equal inputs, at ``solver``'s tolerances for
+        every run (LSODA's error norm is the max over the components: ``dynmodels.reference.integrate_batch``)."""
         if integrator is not None:
             raise InputError(f"{self.name} is integrated by scipy ({self.solver['method']}); integrator "
                              f"applies to MuJoCo plants only")
-        return _reference.integrate(self, x0, t_final, u, dt, t0, source="scipy",
-                                    coordinates=self.coordinates, **self.solver)
+        integrate = _reference.integrate_batch if is_batch(x0, u) else _reference.integrate
+        return integrate(self, x0, t_final, u, dt, t0, source="scipy", coordinates=self.coordinates, **self.solver)
 
     def reference(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, model="book") -> Trajectory:
-        """The closed form where one exists (``exact_step``), else scipy DOP853 at rtol = atol = 1e-12."""
+        """The closed form where one exists (``exact_step``), else the exact zero-order hold of a linear
+        plant, else scipy DOP853 at rtol = atol = 1e-12; ``model="truth"``: DOP853 on f (an independent
+        check of the closed form). A batch as in ``Plant.reference``."""
+        rhs = self.rhs(model)
+        batch = is_batch(x0, u)
         if self.has_closed_form and model == "book":
-            return _reference.stepwise(self, x0, t_final, u, dt, t0)
-        return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=self.rhs(model))
+            return (_reference.stepwise_batch if batch else _reference.stepwise)(self, x0, t_final, u, dt, t0)
+        if self.linear and model == "book":
+            return (_reference.hold_batch if batch else _reference.hold)(self, x0, t_final, u, dt, t0)
+        return (_reference.integrate_batch if batch else _reference.integrate)(self, x0, t_final, u, dt, t0, rhs=rhs)
 
 
 def _rebuild(cls, preset, params):

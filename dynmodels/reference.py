@@ -4,6 +4,17 @@ Each run of equal consecutive input samples is one ``solve_ivp`` call (DOP853, r
 restarted at every change of the input so no step straddles a jump. A callable input is evaluated on
 the reference's own state at the start of each step (the closed loop of the book's model).
 
+A linear plant (``Plant.linear``: the book's f affine in (x, u), as in Ex. 1.5, 1.6, 1.8, 1.9 and
+(1.54)) is not integrated: ``hold`` steps the exact solution x_{k+1} = Ad x_k + Bd u_k + cd, with
+(A, B, c) read off f (``affine``) and one matrix exponential per distinct step length
+(``zoh_matrices``).
+
+A batch of B runs on one time grid (``dynmodels.inputs.prepare_batch``) is one computation:
+``integrate_batch`` stacks the runs into one solve_ivp per stretch of equal inputs (tolerances scaled so
+that every run meets the single run's), ``stepwise_batch`` and ``hold_batch`` step all runs as array
+operations. The plants' f, f_truth, coordinates and exact_step take the runs as columns (n, B); an error
+names the run ("pendulum, run 3: ...").
+
 Every integration is guarded, so a run that blows up or is too stiff for its method raises
 ``SimulationError`` (naming the state, its value, the time and why) instead of running for minutes. The
 guards only observe: a run that passes them gives bit for bit the numbers it gave without them.
@@ -41,7 +52,7 @@ import math
 import numpy as np
 
 from .errors import SimulationError
-from .inputs import prepare
+from .inputs import prepare, prepare_batch
 from .trajectory import Trajectory
 
 RTOL = ATOL = 1e-12
@@ -120,23 +131,29 @@ class _Guard:
         return dz
 
     def _cost_error(self, t, z, u):
-        plant = self.plant
         with np.errstate(all="ignore"):
             x = np.asarray(self.back(z), float)
             rate = np.abs(np.asarray(self.rhs(t, z, u), float))
-        i = int(np.nanargmax(rate)) if np.isfinite(rate).any() else 0
-        fastest = f"the fastest rate there is {plant.states[i]}'s, {rate[i]:.3g} per unit time"
-        t0, t1 = self.t_span
-        if self.n > MAX_EVALUATIONS:
-            why = (f"the solver ({self.method}) needed more than {MAX_EVALUATIONS} evaluations of f "
-                   f"(dynmodels.reference.MAX_EVALUATIONS, per stretch) for t = {t0:.6g} .. {t1:.6g} s "
-                   f"and got to t = {self.t_max:.6g} s")
-        else:
-            why = (f"the solver ({self.method}) evaluated f {STALL_EVALUATIONS} times in a row without "
-                   f"getting past t = {self.t_max:.6g} s (dynmodels.reference.STALL_EVALUATIONS): its "
-                   f"step size collapsed")
-        return SimulationError(f"{plant.name}: {why}; at state {_named(plant.states, x)} {fastest} "
-                               f"(stiff or blowing up)", float(t), x)
+        return _cost_error(self, t, x, rate)
+
+
+def _cost_error(guard, t, x, rate) -> SimulationError:
+    """The evaluation budget's or the stall's SimulationError of ``guard`` (a _Guard or _BatchGuard) at
+    time t, book state x (n,) and |rates| (n,) of the integrated coordinates."""
+    plant = guard.plant
+    i = int(np.nanargmax(rate)) if np.isfinite(rate).any() else 0
+    fastest = f"the fastest rate there is {plant.states[i]}'s, {rate[i]:.3g} per unit time"
+    t0, t1 = guard.t_span
+    if guard.n > MAX_EVALUATIONS:
+        why = (f"the solver ({guard.method}) needed more than {MAX_EVALUATIONS} evaluations of f "
+               f"(dynmodels.reference.MAX_EVALUATIONS, per stretch) for t = {t0:.6g} .. {t1:.6g} s "
+               f"and got to t = {guard.t_max:.6g} s")
+    else:
+        why = (f"the solver ({guard.method}) evaluated f {STALL_EVALUATIONS} times in a row without "
+               f"getting past t = {guard.t_max:.6g} s (dynmodels.reference.STALL_EVALUATIONS): its "
+               f"step size collapsed")
+    return SimulationError(f"{plant.name}: {why}; at state {_named(plant.states, x)} {fastest} "
+                           f"(stiff or blowing up)", float(t), x)
 
 
 def _identity(z):
@@ -169,16 +186,23 @@ def check_stiffness(plant, rhs, method, t0, z0, u0, longest) -> None:
     stability alone: the fastest eigenvalue at (z0, u0) and the longest stretch of equal inputs."""
     if method not in EXPLICIT_METHODS or not len(z0):
         return
-    radius, per_step = EXPLICIT_METHODS[method]
     with np.errstate(all="ignore"):
         J = central_jacobian(lambda z: rhs(t0, z, u0), np.asarray(z0, float), len(z0))
+    error = _stiffness_error(plant, method, t0, z0, J, longest)
+    if error is not None:
+        raise error
+
+
+def _stiffness_error(plant, method, t0, z0, J, longest) -> SimulationError | None:
+    """check_stiffness's SimulationError for the Jacobian J at z0, or None where the run fits the budget."""
     if not np.isfinite(J).all():
-        return  # f overflows next to x0: the state guard names it at the first evaluation
+        return None  # f overflows next to x0: the state guard names it at the first evaluation
+    radius, per_step = EXPLICIT_METHODS[method]
     lam, vectors = np.linalg.eig(J)
     k = int(np.argmax(np.abs(lam)))
     steps = abs(lam[k]) * longest / radius
     if steps * per_step <= MAX_EVALUATIONS:
-        return
+        return None
     v = np.abs(vectors[:, k])
     moves = [plant.states[i] for i in np.flatnonzero(v >= 0.5 * v.max())]
     re, im = lam[k].real, abs(lam[k].imag)
@@ -188,7 +212,7 @@ def check_stiffness(plant, rhs, method, t0, z0, u0, longest) -> None:
         mode = f"lambda = +-{im:.4g}j"
     else:
         mode = f"lambda = {re:.4g} +- {im:.4g}j"
-    raise SimulationError(
+    return SimulationError(
         f"{plant.name}: too stiff for {method} (an explicit method): its fastest mode at x0 "
         f"({_named(plant.states, z0)}), {mode} per unit time (|lambda| = {abs(lam[k]):.4g}, mostly in "
         f"{', '.join(moves)}), allows steps of at most {radius:g} / |lambda| = {radius / abs(lam[k]):.3g} s, "
@@ -299,3 +323,456 @@ def stepwise(plant, x0, t_final, u, dt, t0) -> Trajectory:
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "closed form",
                       {"dt": dt, "integrator": "closed form", "params": dict(plant.params),
                        "preset": plant.preset})
+
+
+# --- batches: errors that name the run -----------------------------------------------------------------
+
+def _in_run(err: SimulationError, plant, run: int) -> SimulationError:
+    """``err`` (a single run's message, "<plant>: ...") as the error of run ``run`` of a batch."""
+    text, head = str(err), f"{plant.name}: "
+    return SimulationError(f"{plant.name}, run {run}: {text.removeprefix(head)}", err.time, err.state)
+
+
+def _check_x0(plant, X0: np.ndarray, t0: float, where: str, batch: bool) -> None:
+    for b, row in enumerate(X0):
+        error = _beyond(plant, row, t0, where)
+        if error is not None:
+            raise _in_run(error, plant, b) if batch else error
+
+
+def _check_runs(plant, t, x, u, batch: bool) -> np.ndarray:
+    """``plant.check_run`` of each run of x (B, N+1, n), u (B, N, m); its error names the run."""
+    for b in range(len(x)):
+        try:
+            xb = x[b]
+            checked = plant.check_run(t, xb, u[b])
+            if checked is not xb:  # the default returns x itself: no copy
+                x[b] = checked
+        except SimulationError as err:
+            raise (_in_run(err, plant, b) if batch else err) from None
+    return x
+
+
+def _first_beyond(plant, x: np.ndarray) -> tuple[int, int] | None:
+    """(step k, run b) of the first sample of x (N+1, n, B) beyond the state limit (or not finite)."""
+    limit = state_limit(plant)
+    with np.errstate(invalid="ignore"):
+        if np.abs(x).max(initial=0.0) <= limit:  # one reduction in the usual case (a nan fails it too)
+            return None
+        bad = ~(np.abs(x) <= limit)
+    k = int(np.argmax(bad.any(axis=(1, 2))))
+    return k, int(np.argmax(bad[k].any(axis=0)))
+
+
+def _blow_up(plant, how: str, t, x, k: int, b: int, batch: bool) -> SimulationError:
+    """The SimulationError of a closed form (or the hold) taking run b beyond the limit at step k >= 1."""
+    limit = state_limit(plant)
+    new, old = x[k, :, b], x[k - 1, :, b]
+    i = int(np.argmax(~(np.abs(new) <= limit)))
+    err = SimulationError(
+        f"{plant.name}: {how} takes {plant.states[i]} to {float(new[i]):.6g} at t = {t[k]:.6g} s, beyond the "
+        f"state limit {limit:.6g} ({type(plant).__name__}.state_limit), from {_named(plant.states, old)} at "
+        f"t = {t[k - 1]:.6g} s: the run is blowing up", float(t[k - 1]), old.copy())
+    return _in_run(err, plant, b) if batch else err
+
+
+# --- linear plants: the exact zero-order hold ----------------------------------------------------------
+
+ZOH = "zero-order hold (expm)"  # meta["integrator"] of a linear plant's reference
+ZOH_CACHE = 1024  # step lengths kept per plant (a run's grid has ~15 distinct ones: t0 + k dt rounds)
+
+
+def _hold_cache(plant) -> dict:
+    return vars(plant).setdefault("_zero_order_hold", {"steps": {}})
+
+
+def affine(plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, c) of a linear plant's book ODE x_dot = f(x, u) = A x + B u + c (``Plant.linear``: f affine
+    in (x, u) and independent of t), read off f exactly: c = f(0, 0), column i of A = f(e_i, 0) - c and
+    column j of B = f(0, e_j) - c. f is affine, so there is no differencing error, only the rounding of
+    each coefficient's expression in f. One vectorised call of f on those 1 + n + m columns; cached."""
+    cache = _hold_cache(plant)
+    if "abc" not in cache:
+        n, m = len(plant.states), len(plant.inputs)
+        X, U = np.zeros((n, 1 + n + m)), np.zeros((m, 1 + n + m))
+        X[:, 1:1 + n], U[:, 1 + n:] = np.eye(n), np.eye(m)
+        F = np.asarray(plant.f(0.0, X, U), float).reshape(n, 1 + n + m)
+        c = F[:, 0].copy()
+        cache["abc"] = (F[:, 1:1 + n] - c[:, None], F[:, 1 + n:] - c[:, None], c)
+    return cache["abc"]
+
+
+def zoh_matrices(plant, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Ad, Bd, cd) with x(t + h) = Ad x(t) + Bd u + cd exactly while u is held: one matrix exponential
+    of the augmented [[A, B, c], [0, 0, 0]] h (Van Loan's block form of the variation-of-constants
+    integral), cached per plant instance and step length h."""
+    cache = _hold_cache(plant)["steps"]
+    h = float(h)
+    if h not in cache:
+        from scipy.linalg import expm
+
+        if len(cache) >= ZOH_CACHE:
+            cache.clear()
+        A, B, c = affine(plant)
+        n, m = B.shape
+        M = np.zeros((n + m + 1, n + m + 1))
+        M[:n, :n], M[:n, n:n + m], M[:n, n + m] = A * h, B * h, c * h
+        E = expm(M)
+        cache[h] = (E[:n, :n].copy(), E[:n, n:n + m].copy(), E[:n, n + m].copy())
+    return cache[h]
+
+
+def _hold_runs(plant, X0: np.ndarray, t: np.ndarray, U=None, at=None, batch: bool = False):
+    """x (B, N+1, n) and u (B, N, m) of B runs of the zero-order hold from X0 (B, n): on the inputs U
+    (B, N, m), or on at(k, t_k, X (B, n)) -> (B, m) (feedback, called once per step for all runs).
+
+    Each step is x_{k+1} = Ad x_k + (cd + Bd u_k) in columns (n, B), as sums of products of a matrix
+    column and a state row in a fixed order (no BLAS kernel whose rounding depends on B): a run's numbers
+    are the same bits whatever the batch around it, and an open-loop input gives the bits of a feedback
+    law returning the same values."""
+    B, n = X0.shape
+    N, m = len(t) - 1, len(plant.inputs)
+    steps, which = np.unique(np.diff(t), return_inverse=True)
+    mats = [zoh_matrices(plant, h) for h in steps]
+    a_cols = [[Ad[:, j:j + 1] for j in range(n)] for Ad, _, _ in mats]
+    x = np.empty((N + 1, n, B))
+    x[0] = X0.T
+    u_held = U if U is not None else np.empty((B, N, m))
+    block = 1024  # the steps whose held terms cd + Bd u are formed at once (bounded memory)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k0 in range(0, N, block):
+            ks = range(k0, min(k0 + block, N))
+            if U is not None:  # cd + Bd u of the whole block in one go
+                Bd = np.stack([mats[i][1] for i in which[ks.start:ks.stop]])  # (K, n, m)
+                W = np.stack([mats[i][2] for i in which[ks.start:ks.stop]])[:, :, None] * np.ones(B)
+                Ut = U[:, ks.start:ks.stop].transpose(1, 2, 0)  # (K, m, B)
+                for j in range(m):
+                    W += Bd[:, :, j:j + 1] * Ut[:, j:j + 1]
+            for k in ks:
+                if U is None:
+                    if k and _first_beyond(plant, x[k:k + 1]) is not None:
+                        break  # the law never sees a state beyond the limit: reported below
+                    uk = at(k, t[k], x[k].T)
+                    u_held[:, k] = uk
+                    _, Bd_k, cd_k = mats[which[k]]
+                    w = cd_k[:, None] * np.ones(B)
+                    for j in range(m):
+                        w += Bd_k[:, j:j + 1] * uk[:, j]
+                else:
+                    w = W[k - k0]
+                a, xk = a_cols[which[k]], x[k]
+                nxt = a[0] * xk[0]
+                for j in range(1, n):
+                    nxt += a[j] * xk[j]
+                nxt += w
+                x[k + 1] = nxt
+            else:
+                continue
+            x[k + 1:] = np.nan  # stopped before step k: mark what was not computed
+            break
+    found = _first_beyond(plant, x)
+    if found is not None:
+        raise _blow_up(plant, "the zero-order hold (the linear ODE's exact solution)", t, x, *found, batch)
+    return np.ascontiguousarray(x.transpose(2, 0, 1)), u_held
+
+
+def _hold_meta(plant, dt, batch=None) -> dict:
+    meta = {"dt": dt, "integrator": ZOH, "params": dict(plant.params), "preset": plant.preset}
+    return meta if batch is None else {**meta, "batch": batch}
+
+
+def hold(plant, x0, t_final, u, dt, t0) -> Trajectory:
+    """The reference of a linear plant (``Plant.linear``): the book's x_dot = A x + B u + c solved exactly
+    from sample to sample on the held input, x_{k+1} = Ad x_k + Bd u_k + cd (``zoh_matrices``), a feedback
+    u(t, x) evaluated on that state at the start of each step; a state beyond the plant's state limit
+    raises SimulationError, as ``stepwise`` does."""
+    x0, t, dt, held = prepare(plant, x0, t_final, u, dt, t0)
+    _check_x0(plant, x0[None], float(t[0]), "x0", False)
+    if held.array is not None:
+        x, u_held = _hold_runs(plant, x0[None], t, U=held.array[None])
+    else:
+        x, u_held = _hold_runs(plant, x0[None], t, at=lambda k, tk, X: held.at(k, tk, X[0])[None])
+    x = plant.check_run(t, x[0], u_held[0])  # the plant's own bounds
+    return Trajectory(t, x, u_held[0], plant.states, plant.inputs, plant.name, "closed form", _hold_meta(plant, dt))
+
+
+def hold_batch(plant, x0, t_final, u, dt, t0) -> Trajectory:
+    """``hold`` for a batch (``dynmodels.inputs.prepare_batch``): B runs stepped together as array
+    operations, each run bit for bit its single ``hold`` (see ``_hold_runs``)."""
+    X0, t, dt, held = prepare_batch(plant, x0, t_final, u, dt, t0)
+    _check_x0(plant, X0, float(t[0]), "x0", True)
+    x, u_held = _hold_runs(plant, X0, t, U=held.array, at=held.at, batch=True)
+    x = _check_runs(plant, t, x, u_held, True)
+    return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "closed form",
+                      _hold_meta(plant, dt, len(X0)))
+
+
+def stepwise_batch(plant, x0, t_final, u, dt, t0) -> Trajectory:
+    """``stepwise`` for a batch: ``plant.exact_step`` on the states of all runs as columns (n, B) at once,
+    which gives each run the bits of its single ``stepwise`` (the closed forms are elementwise)."""
+    X0, t, dt, held = prepare_batch(plant, x0, t_final, u, dt, t0)
+    _check_x0(plant, X0, float(t[0]), "x0", True)
+    B, n = X0.shape
+    N, m = len(t) - 1, len(plant.inputs)
+    x = np.empty((N + 1, n, B))
+    u_held = np.empty((B, N, m))
+    x[0] = X0.T
+    for k in range(N):
+        uk = held.at(k, t[k], x[k].T)
+        u_held[:, k] = uk
+        with np.errstate(over="ignore", invalid="ignore"):
+            x[k + 1] = plant.exact_step(x[k], np.ascontiguousarray(uk.T), t[k + 1] - t[k])
+        found = _first_beyond(plant, x[k:k + 2])
+        if found is not None:
+            raise _blow_up(plant, "the closed form", t, x, k + 1, found[1], True)
+    x = _check_runs(plant, t, np.ascontiguousarray(x.transpose(2, 0, 1)), u_held, True)
+    return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "closed form",
+                      {"dt": dt, "integrator": "closed form", "params": dict(plant.params),
+                       "preset": plant.preset, "batch": B})
+
+
+# --- batches of scipy runs: one stacked solve_ivp --------------------------------------------------------
+
+# Methods whose error norm is the RMS over all components (scipy's RK23, RK45, DOP853, Radau, BDF). LSODA
+# (ODEPACK) uses the weighted max norm: stacking runs cannot dilute one run's error there.
+RMS_NORM_METHODS = frozenset({"RK23", "RK45", "DOP853", "Radau", "BDF"})
+SCIPY_RTOL_FLOOR = 100 * np.finfo(float).eps  # solve_ivp raises a smaller rtol to this, with a warning
+
+
+def stacked_tolerance(method: str, rtol: float, atol: float, runs: int) -> tuple[float, float]:
+    """(rtol, atol) for ``runs`` runs stacked in one solve_ivp call such that every run meets (rtol, atol)
+    on its own: with the RMS norm over all B n components, a step passes when sqrt(sum_b e_b^2 / B) <= 1
+    (e_b: run b's RMS error at the single-run tolerance, scaled by the weights), which lets one run's e_b
+    reach sqrt(B); tolerances scaled by 1/sqrt(B) make it sqrt(sum_b e_b^2) <= 1, so every e_b <= 1.
+    The max norm (LSODA) needs no scaling."""
+    if method not in RMS_NORM_METHODS or runs == 1:
+        return rtol, atol
+    s = 1.0 / math.sqrt(runs)
+    return rtol * s, atol * s
+
+
+def _chunks(method: str, rtol: float, runs: int) -> list[slice]:
+    """The runs split into stacks small enough that the scaled rtol stays above scipy's floor of
+    100 eps (below it solve_ivp would loosen it): at rtol = 1e-12, 2029 runs a stack."""
+    cap = runs if method not in RMS_NORM_METHODS else max(1, int((rtol / SCIPY_RTOL_FLOOR) ** 2))
+    count = -(-runs // cap)
+    edges = np.linspace(0, runs, count + 1).round().astype(int)
+    return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+class _BatchGuard:
+    """_Guard for a stack of B runs integrated as one system of B n states; f sees them as columns
+    (n, B) and u (m, B). One evaluation evaluates every run, and the budgets count evaluations of the
+    stack. Errors name the run.
+
+    The flat state y is the (n, B) columns row after row (f's input and output without a copy), except for
+    LSODA, which differentiates f itself when it turns stiff: there y is the (B, n) states run after run,
+    so that each run's block of the Jacobian lies in a band of width n - 1 and LSODA's banded Jacobian
+    costs 2n - 1 evaluations, not B n."""
+
+    def __init__(self, plant, rhs, method, t_span, bounds, back, runs, by_run):
+        self.plant, self.rhs, self.method, self.t_span, self.back, self.runs = plant, rhs, method, t_span, back, runs
+        self.low, self.high = bounds  # (n, B)
+        self.size, self.by_run = len(runs), by_run
+        self.limit = state_limit(plant) if back is _identity else None
+        self.n = self.stall = 0
+        self.t_max = -np.inf
+
+    def columns(self, y: np.ndarray) -> np.ndarray:
+        """The (n, B) view of a flat stacked state."""
+        return y.reshape(self.size, -1).T if self.by_run else y.reshape(-1, self.size)
+
+    def book(self, Z: np.ndarray, r: int) -> np.ndarray:
+        """Run r's book state of the integrated coordinates Z (n, B)."""
+        with np.errstate(all="ignore"):
+            return np.asarray(self.back(Z), float)[:, r].copy()
+
+    def __call__(self, t, y, U):
+        self.n += 1
+        if t > self.t_max:
+            self.t_max, self.stall = t, 0
+        else:
+            self.stall += 1
+        Z = self.columns(y)
+        if self.n > MAX_EVALUATIONS or self.stall > STALL_EVALUATIONS:
+            with np.errstate(all="ignore"):
+                rate = np.abs(np.asarray(self.rhs(t, Z, U), float))  # (n, B)
+            worst = np.where(np.isfinite(rate), rate, -np.inf).max(axis=0)
+            r = int(np.argmax(worst))  # the run with the fastest rate: the one that holds the solver back
+            raise _in_run(_cost_error(self, t, self.book(Z, r), rate[:, r]), self.plant, self.runs[r])
+        if self.limit is not None:  # the book's coordinates: |z| <= limit, one reduction (nan fails it)
+            inside = np.abs(y).max(initial=0.0) <= self.limit
+        else:
+            inside = ((self.low <= Z) & (Z <= self.high)).all()
+        if not inside:
+            r = int(np.argmin(((self.low <= Z) & (Z <= self.high)).all(axis=0)))  # also nan
+            x, z = self.book(Z, r), Z[:, r].tolist()
+            where = f"{self.method} integration" + (
+                "" if self.back is _identity else f", integrated coordinates z = {z}")
+            raise _in_run(_beyond(self.plant, x, t, where) or SimulationError(
+                f"{self.plant.name}: the integrated coordinates {z} left their bounds at t = {t:.6g} s "
+                f"({self.method} integration)", float(t), x), self.plant, self.runs[r])
+        dZ = np.asarray(self.rhs(t, Z, U), float)  # (n, B)
+        if not math.isfinite(dZ.sum()) and not np.isfinite(dZ).all():  # the sum: one reduction, usually
+            i, r = (int(v) for v in np.argwhere(~np.isfinite(dZ))[0])
+            x = self.book(Z, r)
+            raise _in_run(SimulationError(
+                f"{self.plant.name}: the rate of {self.plant.states[i]} is {float(dZ[i, r])} at t = {t:.6g} s "
+                f"({self.method} integration; state {_named(self.plant.states, x)}): f overflows float64, "
+                f"the run is blowing up", float(t), x), self.plant, self.runs[r])
+        return dZ.T.ravel() if self.by_run else dZ.ravel()
+
+
+def _batch_bounds(plant, to, runs: int) -> tuple[np.ndarray, np.ndarray]:
+    """_bounds for ``runs`` runs: (n, B) arrays of to(-limit), to(+limit), -inf/+inf where there is none."""
+    limit, n = state_limit(plant), len(plant.states)
+    with np.errstate(all="ignore"):
+        low, high = (np.asarray(to(np.full((n, runs), v)), float) for v in (-limit, limit))
+    return np.where(np.isnan(low), -np.inf, low), np.where(np.isnan(high), np.inf, high)
+
+
+def _check_stiffness_batch(plant, rhs, method, t0, Z0: np.ndarray, U0: np.ndarray, longest, runs) -> None:
+    """check_stiffness for each run of a stack: Z0 (B, n), U0 (B, m); the Jacobians by the same central
+    differences, on columns (each run's Jacobian the bits of its single check's)."""
+    B, n = Z0.shape
+    if method not in EXPLICIT_METHODS or not n:
+        return
+    Zc, Uc = np.ascontiguousarray(Z0.T), np.ascontiguousarray(U0.T)
+    J = np.empty((B, n, n))
+    with np.errstate(all="ignore"):
+        for i in range(n):
+            h = 1e-6 * np.maximum(1.0, np.abs(Zc[i]))
+            E = np.zeros_like(Zc)
+            E[i] = h
+            J[:, :, i] = ((np.asarray(rhs(t0, Zc + E, Uc), float) - np.asarray(rhs(t0, Zc - E, Uc), float))
+                          / (2 * h)).T
+    radius, per_step = EXPLICIT_METHODS[method]
+    finite = np.flatnonzero(np.isfinite(J).all(axis=(1, 2)))
+    if not len(finite):
+        return
+    fastest = np.abs(np.linalg.eigvals(J[finite])).max(axis=1)
+    for r in finite[fastest * longest / radius * per_step > 0.5 * MAX_EVALUATIONS]:  # candidates; decided below
+        error = _stiffness_error(plant, method, t0, Z0[r], J[r], longest)
+        if error is not None:
+            raise _in_run(error, plant, runs[r])
+
+
+def _solve_batch(plant, part, method, t_eval, Z0, U):
+    """solve_ivp on one stack of runs from Z0 (B, n) over t_eval (one stretch of held inputs U (m, B)):
+    the integrated coordinates (len(t_eval), B, n)."""
+    from scipy.integrate import solve_ivp
+
+    runs, rhs = part["runs"], part["rhs"]
+    B, n = Z0.shape
+    by_run, options = method == "LSODA" and B > 1, {}
+    if by_run:
+        options = {"lband": n - 1, "uband": n - 1}  # block-diagonal Jacobian: a band, run after run
+    elif B > 1 and method in ("Radau", "BDF"):
+        from scipy.sparse import eye, kron
+
+        options = {"jac_sparsity": kron(np.ones((n, n)), eye(B))}  # component-major: blocks of diagonals
+    guard = _BatchGuard(plant, rhs, method, (float(t_eval[0]), float(t_eval[-1])), part["bounds"],
+                        part["back"], runs, by_run)
+    y0 = Z0.ravel() if by_run else Z0.T.ravel()
+    sol = solve_ivp(guard, (t_eval[0], t_eval[-1]), y0, method=method, t_eval=t_eval, args=(U,),
+                    rtol=part["rtol"], atol=part["atol"], **options)
+    if not sol.success or not np.isfinite(sol.y).all():
+        Z = guard.columns(sol.y[:, -1])
+        with np.errstate(all="ignore"):
+            rate = np.abs(np.asarray(rhs(sol.t[-1], Z, U), float))
+        bad = ~np.isfinite(np.stack([guard.columns(y) for y in sol.y.T])).all(axis=(0, 1))
+        if bad.any():
+            r, why = int(np.argmax(bad)), "this run's output is not finite"
+        else:
+            r, why = int(np.argmax(np.where(np.isfinite(rate), rate, -1).max(axis=0))), "this run has the fastest rate"
+        raise _in_run(SimulationError(
+            f"{plant.name}: {method} integration failed after t = {sol.t[-1]:.6g} s (a stack of {B} runs; "
+            f"{why}): {sol.message}", float(sol.t[-1]), guard.book(Z, r)), plant, runs[r])
+    Y = sol.y.T  # (len(t_eval), B n)
+    return Y.reshape(len(Y), B, n) if by_run else Y.reshape(len(Y), n, B).transpose(0, 2, 1)
+
+
+def integrate_batch(plant, x0, t_final, u, dt, t0, *, method="DOP853", rtol=RTOL, atol=ATOL,
+                    source="reference", coordinates=None, rhs=None) -> Trajectory:
+    """``integrate`` for a batch (``dynmodels.inputs.prepare_batch``: x0 (B, n), u None, (m,), (N, m),
+    (B, N, m) or a vectorised u(t, X) -> (B, m)): the B runs stacked into one system of B n states and
+    integrated by ONE solve_ivp call per stretch of equal inputs (restarted wherever any run's input
+    changes; a feedback batch: one call per step for the whole batch, the law called once per step on
+    the (B, n) states). ``rhs`` (default ``plant.f``) and ``coordinates(X0.T)`` take columns (n, B).
+
+    At the same tolerance: scipy's DOP853 (RK45, Radau, BDF) measures the error of a step by the RMS
+    over all components, in which one run's error among B would be diluted by sqrt(B); the stack is
+    therefore integrated at rtol / sqrt(B) and atol / sqrt(B) (``stacked_tolerance``), so that every run
+    meets rtol, atol by itself. (LSODA's norm is the max: it keeps them.) Batches beyond what keeps the
+    scaled rtol above scipy's 100 eps (2029 runs at 1e-12) are integrated in several stacks. Every run's
+    step is the stack's (the smallest any run needs), so a run is at least as accurate as alone; a batch
+    of one is its single ``integrate``, bit for bit.
+
+    The guards work on the stack and name the run: its initial state and every state of every evaluation
+    within the limit, f finite, the evaluation budget and the stall counted per solve_ivp call (naming
+    the run with the fastest rate), the stiffness up front per run."""
+    X0, t, dt, held = prepare_batch(plant, x0, t_final, u, dt, t0)
+    _check_x0(plant, X0, float(t[0]), "x0, before integrating", True)
+    B, n = X0.shape
+    N, m = len(t) - 1, len(plant.inputs)
+    parts = []
+    for sl in _chunks(method, rtol, B):
+        coords = coordinates and coordinates(np.ascontiguousarray(X0[sl].T))
+        to, back, f = coords or (_identity, _identity, rhs or plant.f)
+        runs = range(B)[sl]
+        srtol, satol = stacked_tolerance(method, rtol, atol, len(runs))
+        parts.append({"slice": sl, "runs": runs, "to": to, "back": back, "rhs": f, "rtol": srtol,
+                      "atol": satol, "bounds": _batch_bounds(plant, to, len(runs))})
+    z = np.empty((len(t), B, n))
+    for part in parts:
+        z[0, part["slice"]] = np.asarray(part["to"](X0[part["slice"]].T), float).T
+
+    def solve(part, a, b, U):  # the samples a..b of this stack from z[a] with U (m, B) held
+        return _solve_batch(plant, part, method, t[a:b + 1], z[a, part["slice"]], U)
+
+    if held.array is not None:
+        u_held = held.array
+        segments = list(_segments(u_held.transpose(1, 0, 2).reshape(N, B * m))) if N else []
+        longest = max((t[b] - t[a] for a, b in segments), default=0.0)
+        for part in parts:
+            sl = part["slice"]
+            _check_stiffness_batch(plant, part["rhs"], method, t[0], z[0, sl], held.first()[sl], longest,
+                                   part["runs"])
+        for a, b in segments:
+            for part in parts:
+                sl = part["slice"]
+                z[a + 1:b + 1, sl] = solve(part, a, b, np.ascontiguousarray(u_held[sl, a].T))[1:]
+    else:
+        u_held = np.empty((B, N, m))
+        # a feedback law is not called before the run (it may keep state): the stiffness at u = 0
+        for part in parts:
+            sl = part["slice"]
+            _check_stiffness_batch(plant, part["rhs"], method, t[0], z[0, sl], held.first()[sl],
+                                   float(np.diff(t).max()), part["runs"])
+        X = np.empty((B, n))
+        for k in range(N):
+            for part in parts:
+                sl = part["slice"]
+                X[sl] = z[k, sl] if part["back"] is _identity else np.asarray(part["back"](z[k, sl].T), float).T
+            u_held[:, k] = held.at(k, t[k], X)
+            for part in parts:
+                sl = part["slice"]
+                z[k + 1, sl] = solve(part, k, k + 1, np.ascontiguousarray(u_held[sl, k].T))[-1]
+    x = z
+    if coordinates:
+        x = np.empty_like(z)
+        with np.errstate(over="ignore"):
+            for part in parts:
+                sl = part["slice"]
+                x[:, sl] = np.asarray(part["back"](z[:, sl].transpose(0, 2, 1)), float).transpose(0, 2, 1)
+    x = np.ascontiguousarray(x.transpose(1, 0, 2))  # (B, N+1, n)
+    x[:, 0] = X0  # back(to(x0)) may differ from x0 in the last bit; the identity axiom wants x0 itself
+    found = _first_beyond(plant, x.transpose(1, 2, 0))
+    if found is not None:
+        k, b = found
+        raise _in_run(_beyond(plant, x[b, k], float(t[k]), f"{method} output"), plant, b)
+    x = _check_runs(plant, t, x, u_held, True)
+    return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, source,
+                      {"dt": dt, "integrator": method, "rtol": rtol, "atol": atol, "batch": B,
+                       "stacked_rtol": min(p["rtol"] for p in parts), "stacked_atol": min(p["atol"] for p in parts),
+                       "params": dict(plant.params), "preset": plant.preset})

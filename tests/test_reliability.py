@@ -51,7 +51,7 @@ CASES = [
     ('load("competing_species").simulate(x0=[1e300, 0.5])', SimulationError, r"x1 = 1e\+300 is beyond the state limit"),
     ('load("two_tank").simulate(u=[1e300])', SimulationError, r"evaluated f 2000 times in a row without getting past"),
     ('load("exponential", r=200).simulate()', SimulationError, r"is not finite|beyond the state limit"),
-    ('load("mass_spring_damper", K=1e12).reference(t_final=1)', SimulationError, r"too stiff for DOP853"),
+    ('load("pendulum", g=1e12).reference(t_final=1)', SimulationError, r"too stiff for DOP853"),
     ('load("two_tank").simulate(x0=[-1.0, 0.0])', InputError, r"x0 must be >= 0 \(water levels in m\)"),
     # output files
     ('load("pendulum").simulate(t_final=0.1).save("no/such/folder/run.csv")', OutputError, r"'no/such/folder/run.csv'"),

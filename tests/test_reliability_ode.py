@@ -70,11 +70,13 @@ def test_closed_forms_and_dop853_stop_at_the_state_limit():
 
 
 def test_a_stiff_reference_is_refused_up_front():
-    """The issue's `dynmodels simulate mass_spring_damper --t-final 1 --param K=1e12 --reference`: the
-    fastest mode, |lambda| = sqrt(K/M) = 1e6 1/s, needs 1e6 / 6.8 = 1.5e5 DOP853 steps over 1 s."""
-    run = lambda: dynmodels.load("mass_spring_damper", K=1e12).reference(t_final=1)  # noqa: E731
-    err = _raises_fast(run, r"mass_spring_damper: too stiff for DOP853 .*\|lambda\| = 1e\+06, mostly in x_dot"
-                       r".* needs at least 1\.47e\+05 steps \(1\.76e\+06 evaluations of f\), more than the "
+    """`dynmodels simulate pendulum --t-final 1 --param g=1e12 --reference`: the fastest mode at x0,
+    |lambda| = sqrt(g cos(theta0) / l) = 5.2e5 1/s, needs 5.2e5 / 6.8 = 7.6e4 DOP853 steps over 1 s. (The
+    issue's own case, the mass-spring-damper at K = 1e12, is linear: its reference is now the exact
+    zero-order hold, which no stiffness slows down; see the last test here.)"""
+    run = lambda: dynmodels.load("pendulum", g=1e12).reference(t_final=1)  # noqa: E731
+    err = _raises_fast(run, r"pendulum: too stiff for DOP853 .*\|lambda\| = 5\.198e\+05, mostly in theta_dot"
+                       r".* needs at least 7\.64e\+04 steps \(9\.17e\+05 evaluations of f\), more than the "
                        r"budget of 200000", 10.0)
     assert err.time == 0.0
 
@@ -84,11 +86,25 @@ def test_the_stiff_reference_from_the_command_line(tmp_path, capsys):
 
     out = tmp_path / "a.csv"
     t = time.perf_counter()
-    status = cli.main(["simulate", "mass_spring_damper", "--t-final", "1", "--param", "K=1e12", "--reference",
+    status = cli.main(["simulate", "pendulum", "--t-final", "1", "--param", "g=1e12", "--reference",
                        "--out", str(out)])
     assert time.perf_counter() - t < 10.0
     assert status != 0 and not out.exists()
     assert "too stiff for DOP853" in capsys.readouterr().err
+
+
+def test_a_stiff_linear_plant_has_its_exact_reference():
+    """The mass-spring-damper at K = 1e12 (omega = 1e6 rad/s): the zero-order hold is exact however stiff,
+    so its reference is the damped oscillation from rest that DOP853 could not afford."""
+    p = dynmodels.load("mass_spring_damper", K=1e12)
+    ref = p.reference(t_final=1e-4, dt=1e-7)  # 16 periods, 1000 steps
+    x0 = ref.x[0, 0]
+    assert ref.x[0, 1] == 0
+    omega = np.sqrt(p.params["K"] / p.params["M"])
+    zeta = p.params["B"] / (2 * np.sqrt(p.params["K"] * p.params["M"]))
+    wd = omega * np.sqrt(1 - zeta**2)
+    exact = x0 * np.exp(-zeta * omega * ref.t) * (np.cos(wd * ref.t) + zeta / np.sqrt(1 - zeta**2) * np.sin(wd * ref.t))
+    assert np.max(np.abs(ref["x"] - exact)) < 1e-12 * abs(x0)  # measured 2.1e-14: expm's rounding over 1000 products
 
 
 def test_the_evaluation_budget_is_a_deterministic_backstop(monkeypatch):

@@ -48,6 +48,7 @@ class Exponential(Population):
                      "(Boyce & DiPrima, Sec. 2.5)"),
     )
     default_x0 = (1.0,)
+    linear = True  # (1.80): x_dot = r x
     t_final = 5.0  # x grows e^{3.55} ~ 35 times
 
     def growth(self, x):

@@ -39,6 +39,7 @@ class FirstOrder(OdePlant):
     inputs = ()
     parameters = (Param("a", -1.0, "1/s", "rate", range="real", source="chosen: a unit time constant"),)
     default_x0 = (1.0,)
+    linear = True  # x_dot = a x
 
     def f(self, t, x, u):
         a = self.params["a"]

@@ -68,6 +68,7 @@ class MachineTool(MujocoPlant):
     presets = {"undamped": {"c_m": 0.0, "c_l": 0.0}}
     dof_order = (0, 1)
     default_x0 = (0.0, 0.0, 0.0, 0.0)
+    linear = True  # Ex. 1.6 is linear: x_dot = A x + B tau_m
 
     def edit_spec(self, spec):
         p = self.params

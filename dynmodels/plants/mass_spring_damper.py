@@ -51,6 +51,7 @@ class MassSpringDamper(MujocoPlant):
     )
     presets = {"undamped": {"B": 0.0}}
     default_x0 = (0.1, 0.0)
+    linear = True  # Ex. 1.9 is linear: x_dot = A x + B F
 
     def edit_spec(self, spec):
         p = self.params

@@ -72,6 +72,7 @@ class QuarterCar(MujocoPlant):
     presets = {"undamped": {"b_s": 0.0}}
     t_final = 5.0
     default_x0 = (0.0, 0.0, 0.0, 0.0)
+    linear = True  # Ex. 1.5 is linear in the state and both inputs (F_a, d)
 
     figures = {"exercise_1_5": "Exercise 1.5's experiment (u = 0, road velocity d = 0.5 sin 6t)"}
 

@@ -55,6 +55,7 @@ class TwoMassSpring(MujocoPlant):
     presets = {"k_low": {"k": 0.5}, "k_high": {"k": 2.0}}
     dof_order = (0, 1)
     default_x0 = (0.0, 0.0, 0.0, 0.0)
+    linear = True  # Ex. 1.8 is linear: x_dot = A x + B u
 
     def edit_spec(self, spec):
         p = self.params

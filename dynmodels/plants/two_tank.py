@@ -55,7 +55,6 @@ swings 0.05 to 0.15 m^3/s with a 200 s period, never negative. The soak's random
 """
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..checkspec import CheckResult, CheckSpec
 from ..errors import InputError, SimulationError
@@ -80,6 +79,7 @@ class TwoTank(OdePlant):
         Param("R2", 20.0, "s/m^2", "resistance of the turbine supply pump"),
     )
     default_x0 = (0.0, 0.0)  # empty tanks: the transfer function's zero initial state
+    linear = True  # Ex. 1.4 is linear: x_dot = A x + B q_i (``matrices``)
     t_final = 600.0  # about 3 slow time constants
     default_dt = 1.0  # s; the slow mode takes 215 s
 
@@ -136,9 +136,14 @@ class TwoTank(OdePlant):
             A, B = self.matrices()
             M = np.zeros((3, 3))
             M[:2, :2], M[:2, 2:] = A * h, B * h
+            from scipy.linalg import expm  # here: scipy.linalg would slow `dynmodels --help` down
+
             E = expm(M)
             cache[h] = E[:2, :2], E[:2, 2:]
         Phi, Gamma = cache[h]
+        if np.ndim(x) == 2:  # columns (2, B) of a batch: one matrix-vector product each, a single call's bits
+            xs, us = (np.ascontiguousarray(np.transpose(v))[:, :, None] for v in (x, u))
+            return (np.matmul(Phi, xs) + np.matmul(Gamma, us))[:, :, 0].T
         return Phi @ x + Gamma @ u
 
     def outflow(self, x) -> np.ndarray:

@@ -109,6 +109,7 @@ class Vehicle(MujocoPlant):
     uses_plugins = True
     t_final = 10.0
     default_x0 = (0.0, 0.0, 0.0, 0.0)
+    linear = True  # (1.54), the design model, is linear (f_truth is not: it keeps the exact slip angles)
 
     def edit_spec(self, spec):
         p = self.params
