@@ -4,7 +4,7 @@
     >>> dynmodels.names()
     >>> p = dynmodels.load("pendulum", l=1.0)
     >>> traj = p.simulate(t_final=5.0)          # MuJoCo
-    >>> ref = p.reference(t_final=5.0)          # the book's ODE, scipy DOP853
+    >>> ref = p.reference(t_final=5.0)          # the book's ODE: scipy DOP853 (linear plants: exact)
 """
 
 from __future__ import annotations

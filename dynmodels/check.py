@@ -8,7 +8,8 @@ For every MuJoCo plant:
   compare it with its exact equations of motion (``f_truth``), and the plant's own checks show the
   difference from the book's.
 - ``trajectory``: ``simulate`` (MuJoCo, RK4 at the model's step) against ``reference`` (scipy DOP853,
-  rtol = atol = 1e-12) over the plant's check run; max absolute state error.
+  rtol = atol = 1e-12; for a linear plant the exact zero-order hold through the matrix exponential) over
+  the plant's check run; max absolute state error.
 - ``convergence``: the error at dt, dt/2, dt/4 against one reference; the measured order is the slope of
   log2(error), which must be within +-0.3 of the integrator's order (RK4: 4, semi-implicit Euler: 1).
 - ``energy``: the book's K + U along a MuJoCo run with u = 0 and the dissipation removed (the spec's
