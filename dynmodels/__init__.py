@@ -22,12 +22,13 @@ from .errors import DynmodelsError, InputError, OutputError, ParameterError, Sim
 from .gym import register_when_gymnasium_is_imported as _register_gymnasium  # noqa: E402
 from .plant import MujocoPlant, Plant  # noqa: E402
 from .plants import plant_class, registry  # noqa: E402
+from .sweeps import sweep  # noqa: E402  (the module is dynmodels.sweeps; xarray is imported by a sweep)
 from .trajectory import Trajectory  # noqa: E402
 
 _register_gymnasium()  # every suite task as gymnasium.make("dynmodels/<plant>-<task>-v0") (dynmodels/gym.py)
 
 __version__ = "0.1.0"
-__all__ = ["names", "load", "Plant", "MujocoPlant", "CheckSpec", "Trajectory", "DynmodelsError", "InputError",
+__all__ = ["names", "load", "sweep", "Plant", "MujocoPlant", "CheckSpec", "Trajectory", "DynmodelsError", "InputError",
            "OutputError", "ParameterError", "SimulationError", "UnknownPlantError"]
 
 

@@ -227,6 +227,63 @@ def cmd_baselines(args) -> int:
     return 0
 
 
+def _grid(specs: list[str]) -> dict[str, list[float]]:
+    """--grid NAME=A:B:N (N values from A to B, both included) or NAME=V1,V2,... (the values), in order."""
+    grid = {}
+    for spec in specs:
+        key, sep, text = spec.partition("=")
+        key, text = key.strip(), text.strip()
+        if not sep or not key or not text:
+            raise InputError(f"--grid must be NAME=A:B:N (N values from A to B) or NAME=V1,V2,...; got {spec!r}")
+        if key in grid:
+            raise InputError(f"--grid: parameter {key!r} is given twice; give each parameter once")
+        if ":" not in text:
+            grid[key] = _floats(text, f"--grid {key}")
+            continue
+        parts = text.split(":")
+        try:
+            a, b, n = float(parts[0]), float(parts[1]), float(parts[2])
+            if len(parts) != 3:
+                raise ValueError
+        except (ValueError, IndexError):
+            raise InputError(f"--grid {key}=A:B:N must be two numbers and a count, got {text!r}") from None
+        if not (math.isfinite(a) and math.isfinite(b)):
+            raise InputError(f"--grid {key}=A:B:N must have finite ends, got {text!r}")
+        if not (n == round(n) and n >= 2):
+            raise InputError(f"--grid {key}=A:B:N: N must be a whole number >= 2 (for one value write "
+                             f"{key}=V), got {parts[2]!r}")
+        import numpy as np
+
+        grid[key] = [float(v) for v in np.linspace(a, b, int(n))]
+    return grid
+
+def cmd_sweep(args) -> int:
+    import time
+
+    from .sweeps import SUFFIXES, sweep
+
+    _positive(args.t_final, "--t-final")
+    _positive(args.dt, "--dt")
+    check_output(args.out, SUFFIXES, field="--out")  # a bad path fails before any work
+    grid = _grid(args.grid)
+    x0 = None
+    if args.x0:
+        rows = [_floats(row, "--x0") for row in args.x0.split(";")]
+        x0 = rows[0] if len(rows) == 1 else rows
+    start = time.perf_counter()
+    ds = sweep(args.name, grid, x0=x0, t_final=None if args.t_final is None else float(args.t_final),
+               u=_floats(args.u, "--u") if args.u else None, dt=None if args.dt is None else float(args.dt),
+               integrator=args.integrator, params=_params(args.param), preset=args.preset, engine=args.engine,
+               ray_address=args.ray_address, progress=not args.quiet, chunk=args.chunk, out=args.out,
+               field="--out")
+    seconds = time.perf_counter() - start
+    points = math.prod(len(v) for v in grid.values())
+    runs = ds.sizes.get("run", 1)
+    steps = points * runs * (ds.sizes["time"] - 1)
+    print(f"wrote {args.out}: {docs.plural(points, 'point')} x {docs.plural(runs, 'run')}, "
+          f"{docs.plural(steps, 'step')} in {seconds:.3g} s ({args.engine} engine)")
+    return 0
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -287,6 +344,27 @@ def main(argv=None) -> int:
     p.add_argument("--size", default="480x360")
     p.add_argument("--seconds", type=_number, default=6.0, help="video length per plant, at most")
     p.set_defaults(run=cmd_tour)
+    p = sub.add_parser("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
+                                     "file (.nc, an xarray Dataset; docs/sweeps.md)")
+    p.add_argument("name", metavar="NAME")
+    p.add_argument("--grid", action="append", required=True, metavar="NAME=A:B:N|NAME=V1,V2,...",
+                   help="a swept parameter: N values from A to B (both included), or a list; repeat for more "
+                        "(an outer product, in the order given)")
+    p.add_argument("--t-final", type=_number, help="run length [s] (default: the plant's)")
+    p.add_argument("--x0", help="initial state, comma-separated, book order; runs separated by ';' (a batch)")
+    p.add_argument("--u", help="a constant input, comma-separated, book order (default zero)")
+    p.add_argument("--dt", type=_number, help="step [s] (default: the model's)")
+    p.add_argument("--integrator", help="MuJoCo's integrator (default: the model's)")
+    p.add_argument("--preset", help="a named parameter set")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a fixed parameter")
+    p.add_argument("--engine", choices=("local", "ray"), default="local",
+                   help="local: this process; ray: Ray tasks (pip install \"dynmodels[ray]\")")
+    p.add_argument("--ray-address", help="with --engine ray: the cluster's address ('auto', 'ray://HOST:10001'); "
+                                         "default: a new local Ray instance")
+    p.add_argument("--chunk", type=int, help="points per rollout call or Ray task (default: by the cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True, help="output file, .nc (written whole or not at all)")
+    p.set_defaults(run=cmd_sweep)
     args = parser.parse_args(argv)
     args.argv = argv
     with _signal_handlers():

@@ -29,6 +29,9 @@ class OutputError(InputError, OSError):
         super().__init__(message)
         self.errno = errno
 
+    def __reduce__(self):  # pickles (a Ray task's error) with its errno
+        return type(self), (str(self), self.errno)
+
 
 class SimulationError(DynmodelsError, RuntimeError):
     """MuJoCo warned during a run (instability, bad qacc) or produced non-finite numbers.
@@ -40,3 +43,12 @@ class SimulationError(DynmodelsError, RuntimeError):
         super().__init__(message)
         self.time = time
         self.state = state
+
+    def __reduce__(self):  # pickles (a Ray task's error) with its time, state and any run or plant index
+        return _rebuild_simulation_error, (type(self), str(self), self.time, self.state, dict(self.__dict__))
+
+
+def _rebuild_simulation_error(cls, message, time, state, attributes):
+    err = cls(message, time, state)
+    err.__dict__.update(attributes)
+    return err

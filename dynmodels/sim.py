@@ -296,7 +296,7 @@ def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
 
 def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
     if is_batch(x0, u):
-        return _simulate_many([plant], x0, t_final, u, dt, t0, integrator)[0]
+        return _simulate_many([plant], x0, t_final, u, dt, t0, integrator, cores())[0]
     t_final = plant.t_final if t_final is None else t_final
     x0, t, dt, held = prepare(plant, x0, t_final, u, dt, t0)
     _, short = step_count(float(t_final), dt)
@@ -459,11 +459,15 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _pool_rollout() -> rollout.Rollout:
-    """This thread's persistent ``mujoco.rollout.Rollout`` with a pool of ``cores()`` threads (batches)."""
+def _pool_rollout(threads: int) -> rollout.Rollout:
+    """This thread's persistent ``mujoco.rollout.Rollout`` with a pool of ``threads`` threads (batches;
+    one thread: nthread=0, the rollout steps on the calling thread)."""
+    n = 0 if threads <= 1 else int(threads)
     r = getattr(_threads, "pool", None)
-    if r is None or r.nthread != cores():
-        r = _threads.pool = rollout.Rollout(nthread=cores())
+    if r is None or r.nthread != n:
+        if r is not None:
+            r.close()
+        r = _threads.pool = rollout.Rollout(nthread=n)
     return r
 
 
@@ -479,14 +483,22 @@ def _pool_datas(plant, n: int) -> list:
     return datas[:n]
 
 
-def simulate_many(plants, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> list[Trajectory]:
+def simulate_many(plants, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None,
+                  threads=None) -> list[Trajectory]:
     """MuJoCo runs of several plants of one class (one compiled model each: a parameter sweep) from the
     same x0, one state (n,) or a batch (B, n), with the same u: one Trajectory per plant, batched when x0
-    or u is. All runs go through ONE ``mujoco.rollout`` call over a thread pool of ``cores()`` threads
-    (the models of one class have one size signature), and each run is bit-identical to
+    or u is. All runs go through ONE ``mujoco.rollout`` call over a pool of ``threads`` threads (default
+    ``cores()``; the models of one class have one size signature), and each run is bit-identical to
     ``plants[i].simulate(x0[b], ...)``. ``dt`` None: the plants' own default step, which must agree."""
+    threads = cores() if threads is None else _thread_count(threads)
     with mjwarn.capture():
-        return _simulate_many(plants, x0, t_final, u, dt, t0, integrator)
+        return _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads)
+
+
+def _thread_count(threads) -> int:
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise InputError(f"threads must be a whole number >= 1, got {threads!r}")
+    return int(threads)
 
 
 def _check_plants(plants) -> list:
@@ -515,7 +527,7 @@ def _run_error(err: SimulationError, run: int | None, plant_index: int | None) -
     return out
 
 
-def _simulate_many(plants, x0, t_final, u, dt, t0, integrator) -> list[Trajectory]:
+def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[Trajectory]:
     plants = _check_plants(plants)
     batched = is_batch(x0, u)
     if dt is None:
@@ -542,7 +554,7 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator) -> list[Trajector
             runs = [_feedback_batch(p, m, X0, t, held, n_steps, short) for p, m, (X0, _, _, held)
                     in zip(plants, models, prepared)]
         else:
-            runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched)
+            runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads)
     out = []
     for i, (p, m, (X0, _, _, _), (x, u_held, rows)) in enumerate(zip(plants, models, prepared, runs)):
         ks = _recheck_samples(n_steps)
@@ -576,7 +588,7 @@ def _initial_rows(plant, m, X0, U0, t0) -> np.ndarray:
     return rows
 
 
-def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched):
+def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads):
     """[(x, u, rows)] per plant of open-loop runs: every (plant, run) row in one pool rollout.
 
     rollout stops stepping a row at its first warning and repeats that state to the end, so a warning
@@ -599,7 +611,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched):
             control[r:r + size, n_full] = held.array[:, n_full - 1]  # the extra step: see above
             row_models += [m] * size
             r += size
-        runner = _pool_rollout()
+        runner = _pool_rollout(threads)
         datas = _pool_datas(plants[0], max(1, runner.nthread))
         runner.rollout(row_models, datas, init, control, control_spec=_CTRL, skip_checks=True,
                        nstep=n_full + 1, state=states, chunk_size=None)

@@ -41,21 +41,33 @@ def test_wheel_ships_the_mjcf_and_loads_every_plant(tmp_path):
     assert done.stdout.strip() == str(len(dynmodels.names()))
 
 
-def _declared_distributions(extra: str | None) -> set[str]:
+def _declared_distributions(*extras: str) -> set[str]:
     import re
     import tomllib
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    specs = project["dependencies"] + (project["optional-dependencies"][extra] if extra else [])
+    specs = project["dependencies"] + [s for e in extras for s in project["optional-dependencies"][e]]
     return {re.split(r"[<>=!~\[; ]", s, maxsplit=1)[0].lower().replace("_", "-") for s in specs}
 
 
-def _third_party_imports(folder: Path) -> set[str]:
+def _extras() -> tuple[str, ...]:
+    import tomllib
+
+    return tuple(tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"])
+
+
+def _third_party_imports(folder: Path, nested: bool | None = None) -> set[str]:
+    """The top-level names of the third-party modules imported in ``folder``; ``nested`` True: only the
+    imports inside a function (run where they are used), False: only those at a module's top level."""
     import ast
 
     names = set()
     for path in folder.rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text())):
+        tree = ast.parse(path.read_text())
+        top = set(map(id, tree.body))
+        for node in ast.walk(tree):
+            if nested is not None and (id(node) not in top) != nested:
+                continue
             if isinstance(node, ast.Import):
                 names |= {a.name.split(".")[0] for a in node.names}
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
@@ -65,13 +77,32 @@ def _third_party_imports(folder: Path) -> set[str]:
 
 def test_every_imported_package_is_declared():
     """Each third-party module that dynmodels imports comes from a distribution in pyproject.toml's
-    dependencies (the tests' also from the ``test`` extra): nothing arrives only through another package."""
+    dependencies, or, for an import inside a function (where an optional part is used: Ray), from one of
+    its extras; the tests' also from the ``test`` extra: nothing arrives only through another package."""
     from importlib.metadata import packages_distributions
 
     owners = packages_distributions()
-    for folder, extra in ((ROOT / "dynmodels", None), (ROOT / "tests", "test")):
-        declared = _declared_distributions(extra)
-        for module in sorted(_third_party_imports(folder)):
+    checks = ((ROOT / "dynmodels", False, _declared_distributions()),
+              (ROOT / "dynmodels", True, _declared_distributions(*_extras())),
+              (ROOT / "tests", None, _declared_distributions("test")))
+    for folder, nested, declared in checks:
+        for module in sorted(_third_party_imports(folder, nested)):
             dists = {d.lower().replace("_", "-") for d in owners.get(module, [])}
             source = sorted(dists) or "no installed distribution"
-            assert dists & declared, f"{folder.name}/ imports {module!r} (from {source}), undeclared in pyproject.toml"
+            where = {False: "at module level ", True: "inside a function ", None: ""}[nested]
+            assert dists & declared, (f"{folder.name}/ imports {module!r} {where}(from {source}), undeclared in "
+                                      f"pyproject.toml" + (" (an optional extra is for imports inside functions)"
+                                                           if nested is False else ""))
+
+
+def test_the_core_needs_no_extra():
+    """What dynmodels imports at module level is a core dependency: the optional extras (Ray) are imported
+    only where they are used, so `pip install dynmodels` without extras imports every module."""
+    core = _declared_distributions()
+    from importlib.metadata import packages_distributions
+
+    owners = packages_distributions()
+    for extra in set(_extras()) - {"test"}:
+        only_extra = _declared_distributions(extra) - core
+        for module in _third_party_imports(ROOT / "dynmodels", nested=False):
+            assert not {d.lower().replace("_", "-") for d in owners.get(module, [])} & only_extra, module
