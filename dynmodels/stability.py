@@ -21,11 +21,14 @@ The largest stable step is found by bisection on h.
 from __future__ import annotations
 
 import copy
+import ctypes
 import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
+from . import plugins
 
 GROWTH_TOL = 1e-6  # per step: far above the Jacobians' difference error (~1e-9), far below real growth
 _EPS = 1e-6  # relative central-difference step
@@ -99,19 +102,27 @@ def jacobians(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
             rows[k, j, side, :m.nq] = qpos[k]
             mujoco.mj_integratePos(m, rows[k, j, side, :m.nq], dq[k, j, side], 1.0)
     rows[..., m.nq:m.nq + nv], rows[..., m.nq + nv:] = v, a
-    spec = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT)
     rates = np.empty((K, n, 2, nv + na))
-    forward, set_state, reset = mujoco.mj_forward, mujoco.mj_setState, mujoco.mj_resetData
-    ct, qacc, act_dot = d.ctrl, d.qacc, d.act_dot  # views, looked up once
-    for k in range(K):
-        reset(m, d)  # no warm start left from earlier calls: the same answer every time
-        ct[:] = ctrl[k]
-        for row, rate in zip(rows[k].reshape(2 * n, -1), rates[k].reshape(2 * n, -1)):
-            set_state(m, d, row, spec)
-            forward(m, d)
-            rate[:nv] = qacc
-            if na:
-                rate[nv:] = act_dot
+    ctrl = np.ascontiguousarray(ctrl, dtype=float).reshape(K, m.nu)
+    fn = plugins.forward_rates()
+    if fn is not None:  # the same loop in C (dynmodels/plugins/jacobian.c)
+        ptr = ctypes.POINTER(ctypes.c_double)
+        if fn(m._address, d._address, K, 2 * n, rows.ctypes.data_as(ptr), ctrl.ctypes.data_as(ptr),
+              rates.ctypes.data_as(ptr)):
+            raise ValueError("dm_forward_rates refused its arguments")
+    else:
+        spec = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT)
+        forward, set_state, reset = mujoco.mj_forward, mujoco.mj_setState, mujoco.mj_resetData
+        ct, qacc, act_dot = d.ctrl, d.qacc, d.act_dot  # views, looked up once
+        for k in range(K):
+            reset(m, d)  # no warm start left from earlier calls: the same answer every time
+            ct[:] = ctrl[k]
+            for row, rate in zip(rows[k].reshape(2 * n, -1), rates[k].reshape(2 * n, -1)):
+                set_state(m, d, row, spec)
+                forward(m, d)
+                rate[:nv] = qacc
+                if na:
+                    rate[nv:] = act_dot
     A = np.zeros((K, n, n))
     A[:, :nv, nv:2 * nv] = np.eye(nv)  # d(dq)/dt = qvel exactly
     A[:, nv:, :] = np.swapaxes((rates[:, :, 0] - rates[:, :, 1]) / (2 * h[:, :, None]), 1, 2)

@@ -22,7 +22,7 @@ if(NOT EXISTS "${MUJOCO_LIBRARY}")
 endif()
 message(STATUS "dynmodels: mujoco ${MUJOCO_VERSION} headers ${MUJOCO_HEADERS_DIR}, library ${MUJOCO_LIBRARY}")
 
-add_library(dynmodels_plugins SHARED register.c stepper.c governor.c vehicle.c)
+add_library(dynmodels_plugins SHARED register.c stepper.c governor.c vehicle.c jacobian.c)
 # HEADERS_DIR is .../mujoco/include/mujoco; sources include <mujoco/mujoco.h>
 get_filename_component(MUJOCO_INCLUDE_DIR "${MUJOCO_HEADERS_DIR}" DIRECTORY)
 target_include_directories(dynmodels_plugins PRIVATE "${MUJOCO_INCLUDE_DIR}")

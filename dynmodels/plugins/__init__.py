@@ -80,3 +80,34 @@ def load() -> Path:
                                              f"reinstall dynmodels (`pip install .`)")
             _loaded = path
         return _loaded
+
+
+_rates_fn: list = []  # [the ctypes function or None], resolved on first use
+_rates_lock = threading.Lock()  # not _lock: resolving calls load(), which takes that one
+
+
+def forward_rates():
+    """The library's ``dm_forward_rates`` (dynmodels/plugins/jacobian.c: the mj_forward loop of a
+    batch's step check) as a ctypes function, or None where the library is not built or the bindings
+    give no raw pointers (``MjModel._address``); then ``dynmodels.stability`` loops in Python."""
+    if not _rates_fn:
+        with _rates_lock:
+            if not _rates_fn:
+                _rates_fn.append(_load_forward_rates())
+    return _rates_fn[0]
+
+
+def _load_forward_rates():
+    import ctypes
+
+    if not hasattr(mujoco.MjModel, "_address") or not hasattr(mujoco.MjData, "_address"):
+        return None
+    try:
+        path = load()  # mujoco's dlopen first: ctypes then gets the same handle (no second registration)
+        fn = ctypes.CDLL(str(path)).dm_forward_rates
+    except (DynmodelsError, OSError, AttributeError):
+        return None
+    pointer = ctypes.POINTER(ctypes.c_double)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_int, pointer, pointer, pointer]
+    fn.restype = ctypes.c_int
+    return fn
