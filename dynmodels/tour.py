@@ -1,5 +1,6 @@
 """``dynmodels tour`` (the main job, ``make demo``): cross-check every plant, print the table, and write
-a video, a poster frame and a plot of each plant into the gallery folder with its README.
+a video, a poster frame and a plot of each plant into the gallery folder with its README.md and
+index.html (dynmodels.gallery: the same table as a self-contained web page).
 
 ``plants`` (``dynmodels tour --plants NAME ...``) tours those plants only and merges them into the
 gallery already in the folder: their rows and files are replaced or added, every other plant's row (the
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import mediapy
 
-from . import check, docs, load, names, plot, render
+from . import check, docs, gallery, load, names, plot, render
 from .checkspec import spec
 from .errors import InputError, OutputError, UnknownPlantError
 from .plant import MujocoPlant
@@ -174,5 +175,7 @@ def page(rows: dict[str, str]) -> str:
 
 
 def _gallery(out: Path, rows: dict[str, str]) -> None:
+    """The Markdown page and, from the same rows, the web page (dynmodels.gallery) beside it."""
     text = page(rows)
     write_atomic(out / PAGE, lambda fh: fh.write(text.encode()))
+    gallery.write(out, rows)

@@ -167,7 +167,7 @@ def test_the_committed_gallery_has_only_registered_plants_and_is_what_the_tour_w
     stale = sorted(set(rows) - registered)
     assert not stale, (f"renders/README.md has rows of plants that are not registered: {', '.join(stale)}; "
                        "remove them (and their files), or rewrite the gallery with `dynmodels tour`")
-    expected = {"README.md"} | {file for name in rows for file in _files(name)}
+    expected = {"README.md", "index.html"} | {file for name in rows for file in _files(name)}
     expected |= {f"{figure}.png" for name in rows for figure in dynmodels.plants.plant_class(name).figures}
     files = {f.name for f in GALLERY.iterdir() if not f.name.startswith(".")}
     assert files == expected, (f"renders/: files of no gallery row {sorted(files - expected)}, "
