@@ -6,8 +6,8 @@
 // them); --plugin: mj_loadPluginLibrary(LIB) (dynmodels' own plugin library), both before mj_loadModel.
 // INIT.bin holds raw doubles: the ctrl vector (nu) held at every step, then the initial state
 // (mj_stateSize(m, mjSTATE_FULLPHYSICS) doubles). Each repeat resets the data to that state and times
-// NSTEP mj_step calls (ctrl copied in before each step, as mujoco.rollout does) with
-// clock_gettime(CLOCK_MONOTONIC). mjcb_time is left NULL (C's default: no profiling timer).
+// NSTEP mj_step calls (ctrl copied in before each step, as mujoco.rollout does, and the full-physics
+// state recorded after each, as a trajectory must be) with clock_gettime(CLOCK_MONOTONIC). mjcb_time is left NULL (C's default: no profiling timer).
 // Prints one JSON object: the best and all repeats' steps per second and the state after NSTEP steps.
 
 #include <stdio.h>
@@ -78,6 +78,12 @@ int main(int argc, char** argv) {
   const mjtNum* state = init + nu;
 
   double* rates = (double*)malloc(sizeof(double) * (size_t)repeats);
+  // the trajectory: the full-physics state after every step, as any program that returns one records it
+  mjtNum* states = (mjtNum*)malloc(sizeof(mjtNum) * (size_t)nstate * (size_t)nstep);
+  if (!states) {
+    fprintf(stderr, "mjstep_loop: no memory for %ld states of %d numbers\n", nstep, nstate);
+    return 1;
+  }
   double best = 0;
   for (int r = 0; r < repeats; r++) {
     mj_resetData(m, d);
@@ -86,6 +92,7 @@ int main(int argc, char** argv) {
     for (long k = 0; k < nstep; k++) {
       memcpy(d->ctrl, ctrl, sizeof(mjtNum) * (size_t)nu);
       mj_step(m, d);
+      mj_getState(m, d, states + (size_t)k * (size_t)nstate, mjSTATE_FULLPHYSICS);
     }
     double elapsed = now() - t0;
     rates[r] = (double)nstep / elapsed;
@@ -103,6 +110,7 @@ int main(int argc, char** argv) {
 
   free(final_state);
   free(rates);
+  free(states);
   free(init);
   mj_deleteData(d);
   mj_deleteModel(m);

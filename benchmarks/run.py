@@ -264,18 +264,26 @@ def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
 # 3. Import time, fresh interpreters.
 
 def bench_import(repeats: int) -> dict:
-    def wall(stmt: str) -> float:
-        best = float("inf")
-        for _ in range(repeats):
+    """Fresh interpreters, interleaved, best of ``repeats``. The goal compares like with like: dynmodels
+    sets MUJOCO_GL=egl where there is no display (headless rendering), and with it `import mujoco` itself
+    loads PyOpenGL's EGL module, so the ratio is against `import mujoco` in that same environment; the
+    plain `import mujoco` (MUJOCO_GL unset) is reported beside it."""
+    headless = not os.environ.get("DISPLAY") and "MUJOCO_GL" not in os.environ
+    plain = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    same = {**plain, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"} if headless else dict(os.environ)
+    cases = {"python": ("pass", plain), "mujoco_plain": ("import mujoco", plain), "mujoco": ("import mujoco", same),
+             "dynmodels": ("import dynmodels", plain),
+             "help": ("import sys; sys.argv = ['dynmodels', '--help']; from dynmodels.cli import main\n"
+                      "try:\n    main()\nexcept SystemExit:\n    pass", plain)}
+    best = dict.fromkeys(cases, float("inf"))
+    for _ in range(repeats):
+        for name, (stmt, env) in cases.items():
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-c", stmt], check=True, cwd=ROOT)
-            best = min(best, time.perf_counter() - t)
-        return best
-
-    python, mj, dm = wall("pass"), wall("import mujoco"), wall("import dynmodels")
-    cli = wall("import sys; sys.argv = ['dynmodels', '--help']; from dynmodels.cli import main\n"
-               "try:\n    main()\nexcept SystemExit:\n    pass")
-    return {"python_s": python, "mujoco_s": mj, "dynmodels_s": dm, "ratio": dm / mj,
+            subprocess.run([sys.executable, "-c", stmt], check=True, cwd=ROOT, env=env)
+            best[name] = min(best[name], time.perf_counter() - t)
+    mj, dm, cli = best["mujoco"], best["dynmodels"], best["help"]
+    return {"python_s": best["python"], "mujoco_plain_s": best["mujoco_plain"], "mujoco_s": mj,
+            "mujoco_gl": same.get("MUJOCO_GL", ""), "dynmodels_s": dm, "ratio": dm / mj,
             "dynmodels_beyond_mujoco_s": dm - mj, "help_s": cli, "goal": f"<= {GOAL_IMPORT}",
             "meets": dm / mj <= GOAL_IMPORT, "help_goal": f"< {GOAL_HELP_S} s", "help_meets": cli < GOAL_HELP_S}
 
@@ -365,7 +373,9 @@ def report(res: dict) -> str:
     imp = res["import"]
     out += ["", "3. start-up, fresh interpreter, best wall time",
             table([["python -c pass", f"{imp['python_s']:.3f} s", "", "", ""],
-                   ["import mujoco", f"{imp['mujoco_s']:.3f} s", "1.00x", "", ""],
+                   ["import mujoco (MUJOCO_GL unset)", f"{imp['mujoco_plain_s']:.3f} s", "", "", ""],
+                   [f"import mujoco (MUJOCO_GL={imp['mujoco_gl'] or 'as set'})", f"{imp['mujoco_s']:.3f} s", "1.00x",
+                    "", ""],
                    ["import dynmodels", f"{imp['dynmodels_s']:.3f} s", f"{imp['ratio']:.2f}x", imp["goal"],
                     verdict(imp["meets"])],
                    ["dynmodels --help", f"{imp['help_s']:.3f} s", "", imp["help_goal"], verdict(imp["help_meets"])]],
@@ -405,8 +415,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plants", nargs="*", help="only these MuJoCo plants (default: every one)")
     ap.add_argument("--target-s", type=float, default=0.2, help="seconds of one C-loop repeat (default 0.2)")
-    ap.add_argument("--rounds", type=int, default=4, help="interleaved rounds of the C loop and simulate; the "
-                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many (default 4)")
+    ap.add_argument("--rounds", type=int, default=6, help="interleaved rounds of the C loop and simulate; the "
+                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many; the batch as many (default 6)")
     ap.add_argument("--out", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
     ap.add_argument("--skip", nargs="*", choices=sorted(EXTRA_PARTS), help="leave out these parts")
     args = ap.parse_args(argv)
@@ -438,7 +448,7 @@ def main(argv=None) -> int:
             res["single"].append(bench_single(case, exe, args.target_s, args.rounds))
             res["fixed_cost"].append(bench_fixed(case, args.rounds))
             res["feedback"].append(bench_feedback(case, args.rounds))
-            res["batch"].append(bench_batch(case, exe, max(2, args.rounds // 2)))
+            res["batch"].append(bench_batch(case, exe, args.rounds))
             res["timer"].append(bench_timer(case, 3 * args.rounds, python_loop=case.name == "pendulum"))
     for part in EXTRA_PARTS:
         if args.skip and part in args.skip:
@@ -446,7 +456,7 @@ def main(argv=None) -> int:
         print(f"bench: {part} (benchmarks/{part}.py)", flush=True)
         res[part] = extra_part(part).run()
     print("bench: import times", flush=True)
-    res["import"] = bench_import(repeats=5)
+    res["import"] = bench_import(repeats=8)
     machine["loadavg_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
     machine["seconds"] = round(time.perf_counter() - started, 1)
     text = report(res)

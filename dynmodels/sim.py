@@ -270,13 +270,14 @@ def _recheck(plant, m, t, x, u) -> None:
         check_step(plant, m, x[k], u[k], t[k], before=False)
 
 
-def _check_steps(plant, m, X, U, times, runs, before, batched, plant_index) -> None:
-    """``check_step`` at K book states X (K, n) with inputs U (K, m) at once (stability.stable_at): a
-    state that fails is checked again alone, which raises with its details and the run's index."""
+def _check_steps(plant, m, X, U, times, runs, before, batched, plant_index, threads=1) -> None:
+    """``check_step`` at K book states X (K, n) with inputs U (K, m) at once (stability.stable_at, on
+    ``threads`` threads): a state that fails is checked again alone, which raises with its details and
+    the run's index."""
     qpos, qvel, act = (np.array(c) for c in zip(*(plant.to_mujoco(x) for x in X)))
     ok = stability.stable_at(m, scratch(plant), qpos.reshape(len(X), -1), qvel.reshape(len(X), -1),
                              act.reshape(len(X), -1), np.asarray(U, float).reshape(len(X), -1),
-                             float(m.opt.timestep))
+                             float(m.opt.timestep), helpers=_pool_datas(plant, threads)[1:])
     for k in np.flatnonzero(~ok):
         try:
             check_step(plant, m, X[k], U[k], times[k], before)
@@ -547,7 +548,7 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
     models = [p.model_for(None if dt == p.dt else dt, integrator) for p in plants]
     for i, (p, m, (X0, _, _, held)) in enumerate(zip(plants, models, prepared)):
         _check_steps(p, m, X0, held.first(), np.full(len(X0), t[0]), np.arange(len(X0)), True,
-                     batched, i if len(plants) > 1 else None)
+                     batched, i if len(plants) > 1 else None, threads)
     feedback = prepared[0][3].feedback is not None
     with stepping_without_timer():
         if feedback:
@@ -562,7 +563,7 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
             B = len(X0)
             _check_steps(p, m, x[:, ks].reshape(B * len(ks), -1), u_held[:, ks].reshape(B * len(ks), -1),
                          np.tile(t[ks], B), np.repeat(np.arange(B), len(ks)), False, batched,
-                         i if len(plants) > 1 else None)
+                         i if len(plants) > 1 else None, threads)
         for b in range(len(X0)):
             try:
                 x[b] = p.check_run(t, x[b], u_held[b])

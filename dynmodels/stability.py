@@ -23,6 +23,7 @@ from __future__ import annotations
 import copy
 import ctypes
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -71,11 +72,13 @@ def jacobian(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
     return jacobians(m, d, *(np.asarray(a, float)[None] for a in (qpos, qvel, act, ctrl)))[0]
 
 
-def jacobians(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
+def jacobians(m, d, qpos, qvel, act, ctrl, helpers=()) -> np.ndarray:
     """``jacobian`` at K states at once: rows (K, nq), (K, nv), (K, na), (K, nu) -> (K, n, n). Each state's
     differences start from a reset ``d`` (no warm start left from the state before), so each Jacobian
-    has the bits a single ``jacobian`` call gives it. The perturbed states are made for all K up front
-    and the loop holds only the mj_forward calls and the copies in and out (a batch's step check)."""
+    has the bits a single ``jacobian`` call gives it. The perturbed states are made for all K up front and
+    the loop holds only the mj_forward calls and the copies in and out. ``helpers``: more MjData of
+    ``m``, each for one more thread evaluating a share of the states (a batch's check, on the cores of
+    the rollout pool)."""
     nv, na = m.nv, m.na
     n = 2 * nv + na
     K = len(qpos)
@@ -105,11 +108,24 @@ def jacobians(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
     rates = np.empty((K, n, 2, nv + na))
     ctrl = np.ascontiguousarray(ctrl, dtype=float).reshape(K, m.nu)
     fn = plugins.forward_rates()
-    if fn is not None:  # the same loop in C (dynmodels/plugins/jacobian.c)
+    if fn is not None:  # the same loop in C (dynmodels/plugins/jacobian.c), on len(helpers) + 1 threads
         ptr = ctypes.POINTER(ctypes.c_double)
-        if fn(m._address, d._address, K, 2 * n, rows.ctypes.data_as(ptr), ctrl.ctypes.data_as(ptr),
-              rates.ctypes.data_as(ptr)):
-            raise ValueError("dm_forward_rates refused its arguments")
+
+        def evaluate(data, a, b):  # states a..b-1; ctypes lets go of the GIL for the call
+            if fn(m._address, data._address, b - a, 2 * n, rows[a:b].ctypes.data_as(ptr),
+                  ctrl[a:b].ctypes.data_as(ptr), rates[a:b].ctypes.data_as(ptr)):
+                raise ValueError("dm_forward_rates refused its arguments")
+
+        datas = [d, *helpers][:max(1, K // 32)]  # a thread is worth it for 32 states or more
+        edges = np.linspace(0, K, len(datas) + 1).astype(int)
+        if len(datas) == 1:
+            evaluate(d, 0, K)
+        else:
+            with ThreadPoolExecutor(len(datas) - 1) as pool:
+                done = [pool.submit(evaluate, data, a, b) for data, a, b in zip(datas[1:], edges[1:-1], edges[2:])]
+                evaluate(d, edges[0], edges[1])
+                for job in done:
+                    job.result()
     else:
         spec = int(mujoco.mjtState.mjSTATE_QPOS | mujoco.mjtState.mjSTATE_QVEL | mujoco.mjtState.mjSTATE_ACT)
         forward, set_state, reset = mujoco.mj_forward, mujoco.mj_setState, mujoco.mj_resetData
@@ -129,7 +145,7 @@ def jacobians(m, d, qpos, qvel, act, ctrl) -> np.ndarray:
     return A
 
 
-def stable_at(m, d, qpos, qvel, act, ctrl, h: float) -> np.ndarray:
+def stable_at(m, d, qpos, qvel, act, ctrl, h: float, helpers=()) -> np.ndarray:
     """(K,) bool: whether a step h of ``m``'s integrator is stable (as ``StepLimit.stable``) at each of K
     states, with finite derivatives there. RK4 (the models' default) is decided from all K Jacobians at
     once; the other integrators take one ``StepLimit`` each."""
@@ -139,7 +155,7 @@ def stable_at(m, d, qpos, qvel, act, ctrl, h: float) -> np.ndarray:
             limit = StepLimit(m, d, qpos[k], qvel[k], act[k], ctrl[k])
             out[k] = limit.finite and limit.stable(h)
         return out
-    A = jacobians(m, d, qpos, qvel, act, ctrl)
+    A = jacobians(m, d, qpos, qvel, act, ctrl, helpers)
     finite = np.isfinite(A).all(axis=(1, 2))
     lam = np.linalg.eigvals(np.where(finite[:, None, None], A, 0.0))
     scale = np.maximum(1.0, np.abs(lam).max(axis=1, initial=0.0))
