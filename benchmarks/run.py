@@ -416,7 +416,7 @@ def main(argv=None) -> int:
     ap.add_argument("--plants", nargs="*", help="only these MuJoCo plants (default: every one)")
     ap.add_argument("--target-s", type=float, default=0.2, help="seconds of one C-loop repeat (default 0.2)")
     ap.add_argument("--rounds", type=int, default=6, help="interleaved rounds of the C loop and simulate; the "
-                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many; the batch as many (default 6)")
+                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many (default 6)")
     ap.add_argument("--out", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
     ap.add_argument("--skip", nargs="*", choices=sorted(EXTRA_PARTS), help="leave out these parts")
     args = ap.parse_args(argv)

@@ -154,7 +154,8 @@ def cmd_render(args) -> int:
     x0, u = _demo(plant, render.run_seconds(plant, seconds), _floats(args.x0, "--x0") if args.x0 else None)
     try:
         images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=fps, size=size,
-                               camera=args.camera, progress=render.progress_bar())
+                               camera=args.camera, progress=render.progress_bar(), ghost=args.ghost,
+                               overlay=not args.no_overlay)
     except render.RenderError as egl_error:
         if os.environ.get("MUJOCO_GL") != "egl" or "DYNMODELS_GL_FALLBACK" in os.environ:
             raise
@@ -201,7 +202,7 @@ def cmd_tour(args) -> int:
     size = _size(args.size, ".mp4", tour=True)
     plants = None if args.plants is None else tour.select(args.plants, "--plants")
     return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.seconds), plants=plants,
-                    field="--out")
+                    field="--out", ghost=not args.no_ghost)
 
 def cmd_baselines(args) -> int:
     from . import baselines, suite
@@ -319,6 +320,9 @@ def main(argv=None) -> int:
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
     p.add_argument("--camera", help="a camera of the model (default: its first)")
     p.add_argument("--x0", help="initial state, comma-separated, book order")
+    p.add_argument("--ghost", action="store_true", help="draw the book's ODE from the same start and inputs as a "
+                   "translucent second body over MuJoCo's (MuJoCo plants)")
+    p.add_argument("--no-overlay", action="store_true", help="no text (time, states, inputs) in the frame")
     p.add_argument("-o", "--out", required=True, help="output .mp4 or .gif (written whole or not at all)")
     p.set_defaults(run=cmd_render)
     p = sub.add_parser("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
@@ -340,9 +344,10 @@ def main(argv=None) -> int:
     p.add_argument("--plants", nargs="+", metavar="NAME",
                    help="only these plants, merged into the gallery already in --out (the other plants' "
                         "rows and files stay as they are); default: every plant, the gallery rewritten")
-    p.add_argument("--fps", type=_number, default=20.0)
-    p.add_argument("--size", default="480x360")
+    p.add_argument("--fps", type=_number, default=30.0)
+    p.add_argument("--size", default="640x480")
     p.add_argument("--seconds", type=_number, default=6.0, help="video length per plant, at most")
+    p.add_argument("--no-ghost", action="store_true", help="no ghost of the book's ODE in the MuJoCo videos")
     p.set_defaults(run=cmd_tour)
     p = sub.add_parser("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
                                      "file (.nc, an xarray Dataset; docs/sweeps.md)")

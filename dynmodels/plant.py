@@ -317,6 +317,15 @@ class MujocoPlant(Plant):
         from_mujoco(qvel, qacc, act_dot). A plant with a nonlinear map (the vehicle) overrides it."""
         return self.from_mujoco(qvel, qacc, act_dot)
 
+    link_radius: ClassVar[float] = 0.03  # the radius of a drawn spring's coil, metres
+
+    def links(self, model, data) -> list:
+        """The springs and dampers a video draws at this instant (``dynmodels.render``): a list of
+        (kind, p1, p2) with kind "spring" (a coil) or "damper" (a cylinder and its rod) between the world
+        points p1 and p2, which the plant reads from ``data`` (bodies, sites); they stretch and compress
+        with the run. Drawing only: the physics is the MJCF's joints. Default: none."""
+        return []
+
     def decorate(self, model, data) -> None:
         """Per-frame changes to a render's copy of the model (colours showing a state: the stepper's
         poles by their currents); dynmodels.render calls it before each frame. Default: none."""

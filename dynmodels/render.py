@@ -113,12 +113,27 @@ def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size")) ->
         limits.check_size("steps", float(seconds) / plant.dt, 8 * (1 + len(plant.inputs)), f"shorten {length}")
 
 
-def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None):
+FOG_RGBA = (0.62, 0.68, 0.76, 1.0)
+GHOST_ALPHA = 0.3  # the ghost's opacity: the MuJoCo body stays readable through it
+GHOST_TINT = np.array([0.55, 0.75, 1.0])  # a pale blue, whatever the body's own colour
+
+
+def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None,
+           ghost=False, overlay=True):
     """The video frames (H, W, 3) uint8 of a run of ``plant``: the same held input as ``simulate``.
-    A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work."""
+    A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work.
+
+    ``ghost``: a translucent second body (pale blue, ``GHOST_ALPHA``) driven by the book's ODE
+    (``plant.reference``: the design model, from the same x0 with the same inputs; a feedback ``u``
+    closes its own loop on it), drawn with MuJoCo's geometry over MuJoCo's run, so the two coincide
+    where the book's model is the physics and part where it is not. ``overlay``: the time, the book
+    states and the inputs written in the frame's corner (and which body is which with a ghost)."""
     fps, width, height = check_video_args(fps, size, seconds)
     seconds = plant.t_final if seconds is None else float(seconds)
     check_budget(plant, seconds, fps, (width, height))
+    if ghost and not isinstance(plant, MujocoPlant):
+        raise InputError(f"ghost: {plant.name} is integrated by scipy, not MuJoCo: there is no MuJoCo body "
+                         f"for the book's ODE to haunt (its video plots the run against the book)")
     if not isinstance(plant, MujocoPlant):
         from . import plot
 
@@ -133,6 +148,10 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     with mjwarn.capture():
         check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
     m = copy.copy(plant.model)  # the stepper's pole colours change per frame
+    # haze, the colour of the sky at the horizon, from 3 to 8 model extents away: the checker floor fades
+    # out before its squares alias into moire near the horizon
+    m.vis.rgba.fog[:] = FOG_RGBA
+    m.vis.map.fogstart, m.vis.map.fogend = 3.0, 8.0
     cam = -1
     if camera is not None:
         cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, str(camera))
@@ -144,22 +163,32 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     d = mujoco.MjData(m)
     set_state(plant, d, x0, np.zeros(m.nu))
     mujoco.mj_forward(m, d)
+    book = _ghost_run(plant, x0, t, u, held) if ghost else None
+    gd = mujoco.MjData(m) if ghost else None
+    free = free_coordinates(plant, x0) if ghost else None
     try:
         renderer = mujoco.Renderer(m, height, width)
     except Exception as err:  # the GL backends raise their own types
         raise _gl_error(err) from err
     n_frames = int(frame_count(seconds, fps))
-    out, k, x = [], 0, x0
+    out, k, x, u_k = [], 0, x0, held.first()
     with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
         try:
             for j in range(n_frames):
                 target = min(len(t) - 1, int(round(j / fps / dt)))
                 while k < target:
-                    _, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
+                    u_k, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
                     k += 1
                 plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
                 renderer.update_scene(d, camera=cam)
-                out.append(renderer.render().copy())
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
+                _draw_links(renderer.scene, plant.links(m, d), plant.link_radius)
+                if ghost:
+                    _add_ghost(plant, m, gd, book.x[k], renderer, d, free)
+                image = renderer.render().copy()
+                if overlay:
+                    image = _overlay(image, plant, t[k], x, u_k, book.x[k] if ghost else None)
+                out.append(image)
                 if progress:
                     progress(j + 1, n_frames)
         except SimulationError as err:
@@ -168,6 +197,121 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
                 raise
             raise SimulationError(f"{err}; {said}", err.time, err.state) from err
     return out
+
+
+LINK_RGBA = {"spring": np.array([0.75, 0.75, 0.78, 1.0]), "damper": np.array([0.35, 0.35, 0.4, 1.0])}
+
+
+def _draw_links(scene, links, scale: float) -> None:
+    """Springs as coils (a helix of capsules, 8 turns, that stretch and compress between their ends) and
+    dampers as a cylinder at the first end and a thinner rod to the second, into the scene; ``scale``:
+    the coil's radius in metres (the plant's size)."""
+    def add(kind, a, b, width):
+        if scene.ngeom >= scene.maxgeom:
+            return
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            LINK_RGBA[kind].astype(np.float32))
+        mujoco.mjv_connector(g, kind_geom[kind], width, np.asarray(a, float), np.asarray(b, float))
+        scene.ngeom += 1
+
+    kind_geom = {"spring": mujoco.mjtGeom.mjGEOM_CAPSULE, "damper": mujoco.mjtGeom.mjGEOM_CYLINDER}
+    for kind, p1, p2 in links:
+        p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+        axis = p2 - p1
+        length = float(np.linalg.norm(axis))
+        if length < 1e-9:
+            continue
+        e = axis / length
+        n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
+        n1 /= np.linalg.norm(n1)
+        n2 = np.cross(e, n1)
+        if kind == "spring":
+            turns, per_turn = 8, 10
+            s = np.linspace(0.0, 1.0, turns * per_turn + 1)
+            ends = 0.08  # straight lead-ins at both ends, as a real spring's hooks
+            along = ends + (1 - 2 * ends) * s
+            phase = 2 * np.pi * turns * s
+            points = (p1 + np.outer(along * length, e) + scale * (np.outer(np.cos(phase), n1)
+                                                                   + np.outer(np.sin(phase), n2)))
+            add(kind, p1, points[0], 0.12 * scale)
+            for a, b in zip(points[:-1], points[1:]):
+                add(kind, a, b, 0.12 * scale)
+            add(kind, points[-1], p2, 0.12 * scale)
+        else:
+            body = p1 + 0.55 * axis if length > 0 else p1
+            add(kind, p1, body, 0.6 * scale)  # the cylinder, fixed to the first end
+            add("spring", body, p2, 0.2 * scale)  # the rod, which slides in it
+
+
+def _ghost_run(plant, x0, t, u, held):
+    """The book's ODE on the render's grid: the held input array, or the feedback law on the book's own
+    state (its closed loop); a run the reference refuses is the render's error too."""
+    law = held.feedback if held.feedback is not None else held.array
+    try:
+        return plant.reference(x0=x0, t_final=t[-1] - t[0], u=law, dt=t[1] - t[0] if len(t) > 1 else None)
+    except SimulationError as err:  # e.g. the cart-pole's Coulomb friction at rest: too stiff for DOP853
+        raise SimulationError(f"ghost: the book's ODE for this run failed: {err}", err.time, err.state) from None
+
+
+def free_coordinates(plant, x) -> np.ndarray:
+    """(nq,) bool: MuJoCo's positions that the book state does not set (``to_mujoco`` leaves them at a
+    constant whatever x is: the vehicle's distance along the road, the governor's spindle angle)."""
+    q0 = np.asarray(plant.to_mujoco(np.asarray(x, float))[0], float)
+    free = np.ones(q0.shape, bool)
+    for i in range(len(x)):
+        e = np.zeros(len(x))
+        e[i] = 1.0
+        free &= np.asarray(plant.to_mujoco(np.asarray(x, float) + e)[0], float) == q0
+    return free
+
+
+def _add_ghost(plant, m, gd, x, renderer, d=None, free=None) -> None:
+    """The moving geoms of ``m`` at the book state ``x``, added to the renderer's scene, pale and
+    translucent (mjv_addGeoms: MuJoCo's own geometry, so the ghost is the same body). The positions the
+    book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the run."""
+    set_state(plant, gd, x, np.zeros(m.nu))
+    if d is not None and free is not None and free.any():
+        gd.qpos[free] = d.qpos[free]
+    mujoco.mj_kinematics(m, gd)
+    scene = renderer.scene
+    first = scene.ngeom
+    mujoco.mjv_addGeoms(m, gd, renderer._scene_option, mujoco.MjvPerturb(),
+                        int(mujoco.mjtCatBit.mjCAT_DYNAMIC), scene)
+    for i in range(first, scene.ngeom):
+        g = scene.geoms[i]
+        g.size[:] = 1.02 * np.asarray(g.size)  # a shell just outside the body: no z-fighting where they coincide
+        g.rgba[:3] = 0.5 * g.rgba[:3] + 0.5 * GHOST_TINT
+        g.rgba[3] = GHOST_ALPHA
+        g.emission = 0.2  # lit from within a little: a ghost, not a second solid body
+
+
+def _overlay(image, plant, t, x, u, x_book=None):
+    """The frame with the time, the book states (MuJoCo's, and the book ODE's with a ghost) and the
+    inputs held over the step, in a translucent box in the top-left corner (Pillow)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    height = image.shape[0]
+    size = max(10, round(height / 34))
+    try:
+        font = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1: one bitmap size
+        font = ImageFont.load_default()
+    lines = [f"{plant.name}   t = {t:6.2f} s"]
+    lines += [f"{n} = {v: .3g}" + (f"   (book {b: .3g})" if x_book is not None else "")
+              for n, v, b in zip(plant.states, x, x_book if x_book is not None else x)]
+    lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
+    if x_book is not None:
+        lines.append("solid: MuJoCo   pale: the book's ODE")
+    frame = Image.fromarray(image).convert("RGBA")
+    layer = Image.new("RGBA", frame.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(layer)
+    pad, step = size // 2, round(size * 1.25)
+    width = max(draw.textlength(line, font=font) for line in lines)
+    draw.rectangle([0, 0, width + 2 * pad, len(lines) * step + 2 * pad], fill=(255, 255, 255, 170))
+    for i, line in enumerate(lines):
+        draw.text((pad, pad + i * step), line, font=font, fill=(20, 20, 20, 255))
+    return np.asarray(Image.alpha_composite(frame, layer).convert("RGB"))
 
 
 def estimate_bytes(n_frames: float, width: int, height: int, suffix: str) -> float:

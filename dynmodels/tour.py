@@ -34,13 +34,14 @@ RULE = "| --- | --- | --- | --- | --- |"
 ROW = re.compile(r"\| `([^`|]+)` \|")  # a plant's row: its first cell is the plant's name, in backticks
 
 
-def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=None, plants=None,
-        field: str = "output folder") -> int:
+def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plants=None,
+        field: str = "output folder", ghost: bool = True) -> int:
     """The tour; returns the exit status. ``plants`` None: every plant, the gallery page rewritten;
     else those plants only (names, in any order), merged into the gallery in ``out`` (the page is
     rewritten after each plant, so it always lists the files as they are). Everything is checked before
     any work: the names (UnknownPlantError with the closest), the video arguments, the folder, and the
-    page to merge into. Progress goes to ``stream`` (default: sys.stderr)."""
+    page to merge into. Progress goes to ``stream`` (default: sys.stderr). ``ghost``: the MuJoCo videos
+    carry the book's ODE as a translucent second body (dynmodels.render.frames)."""
     stream = sys.stderr if stream is None else stream
     merge = plants is not None
     plants = select(plants) if merge else names()
@@ -62,7 +63,8 @@ def run(out="renders", fps=20.0, size=(480, 360), seconds=6.0, stream=None, plan
         x0 = cs.x0()
         u = cs.input(plant.grid(length)) if plant.inputs else None
         print(f"[{i}/{len(plants)}] {name}: rendering", file=stream, flush=True)
-        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size)
+        mujoco_plant = isinstance(plant, MujocoPlant)  # a ghost of the book's ODE over MuJoCo's run
+        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant)
         render.write(out / f"{name}.mp4", images, fps)
         poster = images[len(images) // 2]
         with atomic_path(out / f"{name}.png") as tmp:

@@ -71,6 +71,13 @@ class MassSpringDamper(MujocoPlant):
         p = self.params
         return 0.5 * (p["M"] * x[1] ** 2 + p["K"] * x[0] ** 2)
 
+    def links(self, model, data):
+        """The spring K and the damper B from the wall's face to the mass's (drawn; the joint is the physics)."""
+        wall = model.geom("wall")
+        x_wall = model.geom_pos[wall.id][0] + model.geom_size[wall.id][0]
+        x_mass = data.body("mass").xpos[0] - model.geom_size[model.geom("mass").id][0]
+        return [("spring", (x_wall, 0, 0.04), (x_mass, 0, 0.04)), ("damper", (x_wall, 0, -0.05), (x_mass, 0, -0.05))]
+
 
 class MassSpringDamperCheck(CheckSpec):
     """How the cross-check exercises the mass spring damper plant (dynmodels.checkspec)."""

@@ -89,6 +89,17 @@ class QuarterCar(MujocoPlant):
     def to_mujoco(self, x):
         return np.array([x[2], x[0]]), np.array([x[3], x[1] - x[3]]), np.zeros(1)
 
+    link_radius = 0.05
+
+    def links(self, model, data):
+        """The suspension's spring k_s and damper b_s, in front of the wheel, from its axle to the body's
+        underside (drawn; the joint is the physics)."""
+        axle = data.body("unsprung").xpos
+        body = data.body("sprung").xpos - [0, 0, model.geom_size[model.geom("body").id][2]]
+        front = -0.25  # y: between the wheel and the side camera
+        return [("spring", (axle[0] - 0.2, front, axle[2]), (body[0] - 0.2, front, body[2])),
+                ("damper", (axle[0] + 0.2, front, axle[2]), (body[0] + 0.2, front, body[2]))]
+
     def from_mujoco(self, qpos, qvel, act):
         qpos, qvel, act = np.asarray(qpos), np.asarray(qvel), np.asarray(act)
         return np.stack([qpos[..., 1], qvel[..., 0] + qvel[..., 1], qpos[..., 0] - act[..., 0], qvel[..., 0]],

@@ -75,6 +75,10 @@ class TwoMassSpring(MujocoPlant):
         p = self.params
         return 0.5 * (p["m1"] * x[1] ** 2 + p["m2"] * x[3] ** 2 + p["k"] * (x[0] - x[2]) ** 2)
 
+    def links(self, model, data):
+        """The spring k between the carts' hooks (drawn; the fixed tendon "spring" of the MJCF is the physics)."""
+        return [("spring", data.site("hook1").xpos.copy(), data.site("hook2").xpos.copy())]
+
 
 class TwoMassSpringCheck(CheckSpec):
     """How the cross-check exercises the two mass spring plant (dynmodels.checkspec)."""
