@@ -318,6 +318,9 @@ class MujocoPlant(Plant):
         return self.from_mujoco(qvel, qacc, act_dot)
 
     link_radius: ClassVar[float] = 0.03  # the radius of a drawn spring's coil, metres
+    # the camera a video uses when none is asked for (None: the model's first): one that keeps the moving
+    # parts in the frame (the cart-pole's tracking camera)
+    video_camera: ClassVar[str | None] = None
 
     def links(self, model, data) -> list:
         """The springs and dampers a video draws at this instant (``dynmodels.render``): a list of

@@ -153,6 +153,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     m.vis.rgba.fog[:] = FOG_RGBA
     m.vis.map.fogstart, m.vis.map.fogend = 3.0, 8.0
     cam = -1
+    camera = plant.video_camera if camera is None else camera
     if camera is not None:
         cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, str(camera))
         if cam < 0:

@@ -18,11 +18,11 @@
   </default>
 
   <worldbody>
-    <geom name="floor" type="plane" pos="0 0 -0.2" size="12 6 0.1" material="grid"/>
+    <geom name="floor" type="plane" pos="0 0 -0.2" size="60 8 0.1" material="grid"/>
     <camera name="front" pos="0 -6 0.6" xyaxes="1 0 0 0 0 1"/>
     <camera name="track" mode="trackcom" pos="0 -3 0.6" xyaxes="1 0 0 0 0 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
-    <geom name="rail" type="capsule" fromto="-10 0 -0.1 10 0 -0.1" size="0.02" material="dark"/>
+    <geom name="rail" type="capsule" fromto="-50 0 -0.1 50 0 -0.1" size="0.02" material="dark"/>
     <body name="cart">
       <joint name="slider" type="slide" axis="1 0 0" frictionloss="1"
              solreffriction="0.002 1" solimpfriction="0.99 0.99 0.001"/>

@@ -74,6 +74,7 @@ class CartPole(MujocoPlant):
     name = "cartpole"
     title = "stick balancer (cart-pole) with Coulomb cart friction"
     section = "Section 1.7.4"
+    video_camera = "track"  # videos: the cart drives metres away; this camera follows it
     equations = "(1.62)-(1.79)"
     states = ("theta", "theta_dot", "x", "x_dot")
     inputs = ("u",)

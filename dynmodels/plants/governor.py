@@ -92,6 +92,7 @@ class Governor(MujocoPlant):
     name = "governor"
     title = "Watt's centrifugal governor"
     section = "Section 1.7.1"
+    video_camera = "close"  # videos: the arms, balls and valve large enough to read
     equations = "(1.38)"
     states = ("phi", "phi_dot", "omega")
     inputs = ("dtau",)
