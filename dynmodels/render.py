@@ -3,8 +3,8 @@ others as an animated plot (dynmodels.plot.animate). Files are written by mediap
 imageio-ffmpeg package), whole or not at all.
 
 Visual settings (mjcf/common/visual.xml): a 1024 shadow map, four times faster than MuJoCo's default 4096
-on this CPU renderer (measured 64 and 17 frames/s at 640x480), with a headlight, a gradient skybox and a
-checker floor.
+on this CPU renderer, with a headlight, a gradient skybox and a checker floor; whole videos at 640x480 run
+at 4-13 frames/s here (benchmarks/render.py).
 """
 
 from __future__ import annotations
