@@ -38,9 +38,6 @@ dm_control's time limit (discount 1) is ``truncated=True``; a discount of 0 woul
 
 from __future__ import annotations
 
-import ast
-import importlib.abc
-import pkgutil
 import sys
 import threading
 from pathlib import Path
@@ -62,6 +59,8 @@ def env_id(plant: str, task: str) -> str:
 
 
 def _is_suite_add(decorator) -> bool:
+    import ast
+
     call = decorator.func if isinstance(decorator, ast.Call) else decorator
     return (isinstance(call, ast.Attribute) and call.attr == "add" and isinstance(call.value, ast.Name)
             and call.value.id == "SUITE")
@@ -71,6 +70,9 @@ def tasks() -> tuple[tuple[str, str], ...]:
     """The (plant, task) pairs of dynmodels.suite, sorted, read without importing it (or dm_control): the
     functions under ``@SUITE.add`` in each domain module (tests/test_gym.py checks it against
     ``suite.ALL_TASKS``)."""
+    import ast
+    import pkgutil
+
     found = []
     for info in pkgutil.iter_modules([str(_SUITE)]):
         if info.name in _NOT_DOMAINS or info.ispkg:
@@ -92,9 +94,10 @@ def register() -> None:
             _register(id=name, entry_point=ENTRY_POINT, kwargs={"plant": plant, "task": task})
 
 
-class _RegisterAfterImport(importlib.abc.MetaPathFinder):
-    """A one-shot finder: when ``gymnasium.envs.registration`` is imported, the spec the other finders
-    give it gets a loader that runs the module and then ``register`` (the finder removes itself first)."""
+class _RegisterAfterImport:
+    """A one-shot finder (sys.meta_path's protocol; not importlib.abc's class, whose import costs more
+    than this module): when ``gymnasium.envs.registration`` is imported, the spec the other finders give
+    it gets a loader that runs the module and then ``register`` (the finder removes itself first)."""
 
     def find_spec(self, fullname, path, target=None):
         if fullname != REGISTRY:
@@ -111,7 +114,9 @@ class _RegisterAfterImport(importlib.abc.MetaPathFinder):
         return None
 
 
-class _ThenRegister(importlib.abc.Loader):
+class _ThenRegister:
+    """The registry module's own loader, then ``register`` (the loader protocol: create and exec)."""
+
     def __init__(self, loader):
         self.loader = loader
 
