@@ -279,7 +279,7 @@ def bench_import(repeats: int) -> dict:
     for _ in range(repeats):
         for name, (stmt, env) in cases.items():
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-c", stmt], check=True, cwd=ROOT, env=env)
+            subprocess.run([sys.executable, "-c", stmt], check=True, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
             best[name] = min(best[name], time.perf_counter() - t)
     mj, dm, cli = best["mujoco"], best["dynmodels"], best["help"]
     return {"python_s": best["python"], "mujoco_plain_s": best["mujoco_plain"], "mujoco_s": mj,

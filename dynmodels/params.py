@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -54,6 +53,8 @@ class Param:
 def closest(name: str, choices) -> str:
     """' (did you mean ...?)' for an unknown name, or '' when nothing is close."""
     by_lower = {c.lower(): c for c in choices}  # case-insensitive, so 'k_S' finds 'k_s' first
+    import difflib  # here: a fifth of `import dynmodels` beyond mujoco's, for error messages only
+
     near = [by_lower[c] for c in difflib.get_close_matches(name.lower(), list(by_lower), n=3, cutoff=0.5)]
     return f" (did you mean {', '.join(map(repr, near))}?)" if near else ""
 
