@@ -374,8 +374,11 @@ def _feedback(plant, m, d, models, x0, t, held, n_steps):
     law, from_mujoco, shape = held.feedback, plant.from_mujoco, (nu,)
     x_k = x0.copy()
     for k in range(n_steps):
-        u = asarray(law(t[k], x_k), dtype=float)
-        if u.shape != shape:
+        try:
+            u = asarray(law(t[k], x_k), dtype=float)
+        except (TypeError, ValueError, OverflowError):  # not numbers: the per-step check's InputError
+            u = None
+        if u is None or u.shape != shape:
             held.at(k, t[k], x[k])  # raises the InputError a per-step check raises
         ctrl[:] = u
         mj_step(models[k], d)
