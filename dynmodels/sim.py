@@ -8,7 +8,8 @@ Speed (issue 10, "zero overhead over MuJoCo"):
 * MjData and the rollout object are reused: each plant keeps, per thread, the MjData its runs step (not
   the derivative scratch of ``scratch``; a run nested in a feedback ``u`` takes a second one), reset with
   ``mj_resetData`` before every run so that results are bit-identical to a fresh MjData; each thread keeps
-  one ``mujoco.rollout.Rollout`` (no pool threads: the run is on the calling thread, as before).
+  one ``mujoco.rollout.Rollout`` for single runs (no pool threads: the run is on the calling thread) and
+  one with a pool of ``cores()`` threads for batches (``simulate_many``, the section at the end).
 * The feedback loop checks MuJoCo's warnings per step with one ``np.count_nonzero`` of the live
   ``data.warning.number`` view (not a look at each warning kind); the warning's name is looked up only
   when one was raised, so the run still stops at the first step that warned, with the same message.
@@ -61,7 +62,7 @@ _timer_depth = 0
 _timer_saved: int | None = None  # the mjcb_time pointer before the outermost run cleared it
 _timer_cleared = False
 _timer_slot_cache: list = []  # [c_void_p in libmujoco or None], resolved on first use
-_threads = threading.local()  # .rollout: this thread's mujoco.rollout.Rollout
+_threads = threading.local()  # .rollout, .pool: this thread's mujoco.rollout.Rollout objects
 
 
 def _keep_timer() -> bool:
@@ -205,12 +206,27 @@ def _warning(data) -> str | None:
     return None
 
 
-def _fail(plant, what: str, t: float, x: np.ndarray, dt: float):
+def _failure(plant, what: str, t: float, x: np.ndarray, dt: float) -> SimulationError:
+    """The SimulationError of a step starting at t in book state x in which MuJoCo raised ``what``."""
     log = mjwarn.current()
     said = log.describe() if log else ""
-    raise SimulationError(f"{plant.name}: MuJoCo {what} in the step starting at t = {t:.6g} s "
-                          f"(state {_state_text(plant, x)}); the run is unstable at dt = {dt:g} s: reduce dt "
-                          f"or check the parameters" + (f"; {said}" if said else ""), t, x)
+    return SimulationError(f"{plant.name}: MuJoCo {what} in the step starting at t = {t:.6g} s "
+                           f"(state {_state_text(plant, x)}); the run is unstable at dt = {dt:g} s: reduce dt "
+                           f"or check the parameters" + (f"; {said}" if said else ""), t, x)
+
+
+def _fail(plant, what: str, t: float, x: np.ndarray, dt: float):
+    raise _failure(plant, what, t, x, dt)
+
+
+def _step_models(m, t, short: bool) -> list:
+    """The model of each step of a run on the grid t: ``m``, and for a shortened last step (``short``: it
+    ends the run exactly at t0 + t_final) a copy of it with that step's length."""
+    models = [m] * (len(t) - 1)
+    if short:
+        models[-1] = copy.copy(m)
+        models[-1].opt.timestep = t[-1] - t[-2]
+    return models
 
 
 def step_limit(plant, m, x0, u0) -> stability.StepLimit:
@@ -303,10 +319,7 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
     _, short = step_count(float(t_final), dt)
     m = plant.model_for(None if dt == plant.dt else dt, integrator)
     check_step(plant, m, x0, held.first(), t[0])
-    models = [m] * (len(t) - 1)
-    if short:  # the last step ends the run exactly at t0 + t_final
-        models[-1] = copy.copy(m)
-        models[-1].opt.timestep = t[-1] - t[-2]
+    models = _step_models(m, t, short)
     n_steps = len(t) - 1
     with run_data(plant, m) as d, stepping_without_timer():
         d.time = t[0]
@@ -555,8 +568,8 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
     feedback = prepared[0][3].feedback is not None
     with stepping_without_timer():
         if feedback:
-            runs = [_feedback_batch(p, m, X0, t, held, n_steps, short) for p, m, (X0, _, _, held)
-                    in zip(plants, models, prepared)]
+            runs = [_feedback_batch(p, m, X0, t, held, n_steps, short, batched, i if len(plants) > 1 else None)
+                    for i, (p, m, (X0, _, _, held)) in enumerate(zip(plants, models, prepared))]
         else:
             runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads)
     out = []
@@ -624,10 +637,10 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
         rows = np.empty((size, len(t), nstate))
         rows[:, 0] = init[r:r + size]
         rows[:, 1:n_full + 1] = states[r:r + size, :n_full]
+        models_b = _step_models(m, t, short)
         with run_data(p, m) as d:
             if short:
-                last = copy.copy(m)
-                last.opt.timestep = t[-1] - t[-2]
+                last = models_b[-1]
                 for b in range(size):
                     mujoco.mj_resetData(m, d)
                     mujoco.mj_setState(m, d, rows[b, -2], _STATE)
@@ -644,9 +657,6 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
             bad = ~(np.diff(times, axis=1) > 0).all(axis=1) | ~np.isfinite(x).reshape(size, -1).all(axis=1)
             for b in np.flatnonzero(bad):
                 one = HeldInput(p.inputs, array=held.array[b])
-                models_b = [m] * n_steps
-                if short:
-                    models_b[-1] = last
                 try:
                     _replay(p, models_b, d, X0[b], t, one)
                 except SimulationError as err:
@@ -656,7 +666,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
     return out
 
 
-def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short):
+def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short, batched, plant_index):
     """(x, u, rows) of a batch of feedback runs: one vectorised call u(t, X) -> (B, m) per step, then one
     mj_step per run on its own MjData (kept across steps, as a single run keeps its own, so each run
     is bit-identical to a single feedback run given the same inputs)."""
@@ -671,10 +681,7 @@ def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short):
         d.time = t[0]
         set_state(plant, d, X0[b], np.zeros(m.nu))
         mujoco.mj_getState(m, d, rows[b, 0], _STATE)
-    step_models = [m] * n_steps
-    if short:
-        step_models[-1] = copy.copy(m)
-        step_models[-1].opt.timestep = t[-1] - t[-2]
+    step_models = _step_models(m, t, short)
     mj_step, get_state, from_mujoco = mujoco.mj_step, mujoco.mj_getState, plant.from_mujoco
     for k in range(n_steps):
         U = held.at(k, t[k], x[:, k])
@@ -683,20 +690,14 @@ def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short):
             d.ctrl[:] = U[b]
             mj_step(mk, d)
             if np.count_nonzero(d.warning.number):
-                err = None
-                try:
-                    _fail(plant, _warning(d) or "warning", t[k], x[b, k], mk.opt.timestep)
-                except SimulationError as e:
-                    err = e
-                raise _run_error(err, b, None)
+                raise _run_error(_failure(plant, _warning(d) or "warning", t[k], x[b, k], mk.opt.timestep),
+                                 b if batched else None, plant_index)
             get_state(m, d, rows[b, k + 1], _STATE)
         qpos, qvel, act = _split(m, rows[:, k + 1])
         x_next = from_mujoco(qpos, qvel, act)
         if not np.isfinite(x_next).all():
             b = int(np.argmin(np.isfinite(x_next).all(axis=1)))
-            try:
-                _fail(plant, "non-finite state", t[k], x[b, k], mk.opt.timestep)
-            except SimulationError as e:
-                raise _run_error(e, b, None) from None
+            raise _run_error(_failure(plant, "non-finite state", t[k], x[b, k], mk.opt.timestep),
+                             b if batched else None, plant_index)
         u_held[:, k], x[:, k + 1] = U, x_next
     return x, u_held, rows
