@@ -86,6 +86,17 @@ def _beyond(plant, x: np.ndarray, t: float, where: str) -> SimulationError | Non
         f"({type(plant).__name__}.state_limit) float64 arithmetic in f overflows", float(t), np.array(x))
 
 
+def _spent(guard, t) -> bool:
+    """Count one evaluation of f at time t on ``guard`` (its n, stall and t_max): True once it has used
+    MAX_EVALUATIONS, or STALL_EVALUATIONS in a row without passing the latest time it reached."""
+    guard.n += 1
+    if t > guard.t_max:
+        guard.t_max, guard.stall = t, 0
+    else:
+        guard.stall += 1
+    return guard.n > MAX_EVALUATIONS or guard.stall > STALL_EVALUATIONS
+
+
 class _Guard:
     """The right-hand side a solver integrates, observed: it counts the evaluations and raises
     SimulationError (stopping solve_ivp at once) on a state beyond the limit, a non-finite f, more than
@@ -103,12 +114,7 @@ class _Guard:
         self.t_max = -np.inf
 
     def __call__(self, t, z, u):
-        self.n += 1
-        if t > self.t_max:
-            self.t_max, self.stall = t, 0
-        else:
-            self.stall += 1
-        if self.n > MAX_EVALUATIONS or self.stall > STALL_EVALUATIONS:
+        if _spent(self, t):
             raise self._cost_error(t, z, u)
         for lo, v, hi in zip(self.low, z.tolist(), self.high):
             if not lo <= v <= hi:  # also nan
@@ -588,13 +594,9 @@ class _BatchGuard:
             return np.asarray(self.back(Z), float)[:, r].copy()
 
     def __call__(self, t, y, U):
-        self.n += 1
-        if t > self.t_max:
-            self.t_max, self.stall = t, 0
-        else:
-            self.stall += 1
+        spent = _spent(self, t)
         Z = self.columns(y)
-        if self.n > MAX_EVALUATIONS or self.stall > STALL_EVALUATIONS:
+        if spent:
             with np.errstate(all="ignore"):
                 rate = np.abs(np.asarray(self.rhs(t, Z, U), float))  # (n, B)
             worst = np.where(np.isfinite(rate), rate, -np.inf).max(axis=0)
