@@ -101,14 +101,13 @@ def _input_values(value, shape: tuple[int, ...], names: tuple[str, ...], field: 
     return arr
 
 
-def _check_feedback(u) -> None:
+def _check_feedback(u, what: str = "a callable u(t, x) of the time and the book state") -> None:
     """A feedback callable must accept (t, x): say so at once instead of failing inside the run."""
     try:
         inspect.signature(u).bind(0.0, np.zeros(1))
     except TypeError as err:
         name = getattr(u, "__qualname__", type(u).__name__)
-        raise InputError(f"u must be a callable u(t, x) of the time and the book state; {name} cannot be "
-                         f"called with two arguments ({err})") from None
+        raise InputError(f"u must be {what}; {name} cannot be called with two arguments ({err})") from None
     except ValueError:  # no signature to read (some builtins): the call itself will tell
         pass
 
@@ -173,17 +172,6 @@ def is_batch(x0, u) -> bool:
     return np.ndim(x0) == 2 or (u is not None and not callable(u) and np.ndim(u) == 3)
 
 
-def _check_batch_feedback(u) -> None:
-    try:
-        inspect.signature(u).bind(0.0, np.zeros((1, 1)))
-    except TypeError as err:
-        name = getattr(u, "__qualname__", type(u).__name__)
-        raise InputError(f"u must be a vectorised callable u(t, X) of the time and the (B, n) book states, "
-                         f"returning (B, m); {name} cannot be called with two arguments ({err})") from None
-    except ValueError:
-        pass
-
-
 @dataclass
 class BatchInput:
     """The per-step inputs of B runs: ``array`` (B, N, m), or ``feedback`` u(t, X) -> (B, m) of the (B, n)
@@ -200,7 +188,8 @@ class BatchInput:
         if callable(u):
             if m == 0:
                 raise InputError(f"{plant} has no inputs; u must be None, got {u!r}")
-            _check_batch_feedback(u)
+            _check_feedback(u, "a vectorised callable u(t, X) of the time and the (B, n) book states, "
+                               "returning (B, m)")
             return cls(names, batch, feedback=u)
         if u is not None and np.ndim(u) == 3:
             arr = _input_values(u, (batch, n_steps, m), names, "u (batch array)")
