@@ -302,10 +302,12 @@ class MujocoPlant(Plant):
     dof_order: ClassVar[tuple[int, ...]] = (0,)
 
     def to_mujoco(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(qpos, qvel, act) of a book state."""
-        qpos, qvel = np.empty(self.model.nq), np.empty(self.model.nv)
-        qpos[list(self.dof_order)], qvel[list(self.dof_order)] = x[0::2], x[1::2]
-        return qpos, qvel, np.zeros(self.model.na)
+        """(qpos, qvel, act) of a book state (n,), or rows (..., nq), (..., nv), (..., na) of stacked states
+        (..., n) (a batch's step check converts all its states at once), each row the bits of one state's."""
+        x = np.asarray(x, float)
+        qpos, qvel = np.empty(x.shape[:-1] + (self.model.nq,)), np.empty(x.shape[:-1] + (self.model.nv,))
+        qpos[..., list(self.dof_order)], qvel[..., list(self.dof_order)] = x[..., 0::2], x[..., 1::2]
+        return qpos, qvel, np.zeros(x.shape[:-1] + (self.model.na,))
 
     def from_mujoco(self, qpos: np.ndarray, qvel: np.ndarray, act: np.ndarray) -> np.ndarray:
         """The book state (..., n) of MuJoCo rows (..., nq), (..., nv), (..., na); linear."""
@@ -323,11 +325,24 @@ class MujocoPlant(Plant):
     video_camera: ClassVar[str | None] = None
 
     def links(self, model, data) -> list:
-        """The springs and dampers a video draws at this instant (``dynmodels.render``): a list of
-        (kind, p1, p2) with kind "spring" (a coil) or "damper" (a cylinder and its rod) between the world
-        points p1 and p2, which the plant reads from ``data`` (bodies, sites); they stretch and compress
-        with the run. Drawing only: the physics is the MJCF's joints. Default: none."""
+        """What a video draws at this instant besides the model's geoms (``dynmodels.render``), read from
+        ``data`` (bodies, sites, ``data.ctrl``: the input held over the step): a list of (kind, p1, p2)
+        between the world points p1 and p2, kind one of
+          "spring": a coil that stretches and compresses; "damper": a cylinder at p1 and its rod to p2;
+          "arrow": an input where it acts, from p1 (its point) to p2 (its direction and size);
+          ("rod", radius, rgba): a plain capsule (a shaft, a mark; the tuple is the kind).
+        Drawing only: the physics is the MJCF's. Default: none."""
         return []
+
+    def trace(self, model, data):
+        """A world point (3,) the video records at every frame and draws as a line through the recorded
+        points (the vehicle's driven path), or None (the default: no trace). Each recorded point moves by
+        ``trace_drift`` (m/s) times its age: the road going by under the quarter car."""
+        return None
+
+    trace_drift: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.0)
+    trace_radius: ClassVar[float] = 0.02  # metres
+    trace_rgba: ClassVar[tuple[float, float, float, float]] = (0.95, 0.55, 0.1, 1.0)
 
     def decorate(self, model, data) -> None:
         """Per-frame changes to a render's copy of the model (colours showing a state: the stepper's

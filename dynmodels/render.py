@@ -173,6 +173,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         raise _gl_error(err) from err
     n_frames = int(frame_count(seconds, fps))
     out, k, x, u_k = [], 0, x0, held.first()
+    traced: list[tuple[float, np.ndarray]] = []  # (time, point) of plant.trace, one per frame
     with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
         try:
             for j in range(n_frames):
@@ -183,6 +184,10 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
                 plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
                 renderer.update_scene(d, camera=cam)
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
+                point = plant.trace(m, d)
+                if point is not None:
+                    traced.append((float(d.time), np.array(point, float)))
+                    _draw_links(renderer.scene, _trace_rods(plant, traced, float(d.time)), plant.link_radius)
                 _draw_links(renderer.scene, plant.links(m, d), plant.link_radius)
                 if ghost:
                     _add_ghost(plant, m, gd, book.x[k], renderer, d, free)
@@ -200,34 +205,48 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     return out
 
 
-LINK_RGBA = {"spring": np.array([0.75, 0.75, 0.78, 1.0]), "damper": np.array([0.35, 0.35, 0.4, 1.0])}
+LINK_RGBA = {"spring": np.array([0.75, 0.75, 0.78, 1.0]), "damper": np.array([0.35, 0.35, 0.4, 1.0]),
+             "arrow": np.array([0.95, 0.35, 0.1, 1.0])}
+ARROW_MIN = 1e-3  # metres: an input arrow shorter than this (zero input) is not drawn
+
+
+def _trace_rods(plant, traced, now: float) -> list:
+    """The recorded trace as rods between its points, each moved by ``plant.trace_drift`` times its age."""
+    drift = np.asarray(plant.trace_drift, float)
+    points = [p + drift * (now - t) for t, p in traced]
+    kind = ("rod", plant.trace_radius, plant.trace_rgba)
+    return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
 
 
 def _draw_links(scene, links, scale: float) -> None:
-    """Springs as coils (a helix of capsules, 8 turns, that stretch and compress between their ends) and
-    dampers as a cylinder at the first end and a thinner rod to the second, into the scene; ``scale``:
-    the coil's radius in metres (the plant's size)."""
-    def add(kind, a, b, width):
+    """``Plant.links`` into the scene: springs as coils (a helix of capsules, 8 turns, that stretch and
+    compress between their ends), dampers as a cylinder at the first end and a thinner rod to the
+    second, input arrows, and plain rods; ``scale``: the coil's radius in metres (the plant's size)."""
+    def add(geom, rgba, a, b, width):
         if scene.ngeom >= scene.maxgeom:
             return
         g = scene.geoms[scene.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
-                            LINK_RGBA[kind].astype(np.float32))
-        mujoco.mjv_connector(g, kind_geom[kind], width, np.asarray(a, float), np.asarray(b, float))
+        mujoco.mjv_initGeom(g, geom, np.zeros(3), np.zeros(3), np.eye(3).ravel(), np.asarray(rgba, np.float32))
+        mujoco.mjv_connector(g, geom, width, np.asarray(a, float), np.asarray(b, float))
         scene.ngeom += 1
 
-    kind_geom = {"spring": mujoco.mjtGeom.mjGEOM_CAPSULE, "damper": mujoco.mjtGeom.mjGEOM_CYLINDER}
+    capsule, cylinder = mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER
     for kind, p1, p2 in links:
         p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
         axis = p2 - p1
         length = float(np.linalg.norm(axis))
         if length < 1e-9:
             continue
-        e = axis / length
-        n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
-        n1 /= np.linalg.norm(n1)
-        n2 = np.cross(e, n1)
-        if kind == "spring":
+        if isinstance(kind, tuple):  # ("rod", radius, rgba)
+            add(capsule, kind[2], p1, p2, kind[1])
+        elif kind == "arrow":
+            if length >= ARROW_MIN:
+                add(mujoco.mjtGeom.mjGEOM_ARROW, LINK_RGBA["arrow"], p1, p2, 0.5 * scale)
+        elif kind == "spring":
+            e = axis / length
+            n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
+            n1 /= np.linalg.norm(n1)
+            n2 = np.cross(e, n1)
             turns, per_turn = 8, 10
             s = np.linspace(0.0, 1.0, turns * per_turn + 1)
             ends = 0.08  # straight lead-ins at both ends, as a real spring's hooks
@@ -235,14 +254,17 @@ def _draw_links(scene, links, scale: float) -> None:
             phase = 2 * np.pi * turns * s
             points = (p1 + np.outer(along * length, e) + scale * (np.outer(np.cos(phase), n1)
                                                                    + np.outer(np.sin(phase), n2)))
-            add(kind, p1, points[0], 0.12 * scale)
+            rgba = LINK_RGBA["spring"]
+            add(capsule, rgba, p1, points[0], 0.12 * scale)
             for a, b in zip(points[:-1], points[1:]):
-                add(kind, a, b, 0.12 * scale)
-            add(kind, points[-1], p2, 0.12 * scale)
+                add(capsule, rgba, a, b, 0.12 * scale)
+            add(capsule, rgba, points[-1], p2, 0.12 * scale)
+        elif kind == "damper":
+            body = p1 + 0.55 * axis
+            add(cylinder, LINK_RGBA["damper"], p1, body, 0.6 * scale)  # the cylinder, fixed to the first end
+            add(capsule, LINK_RGBA["spring"], body, p2, 0.2 * scale)  # the rod, which slides in it
         else:
-            body = p1 + 0.55 * axis if length > 0 else p1
-            add(kind, p1, body, 0.6 * scale)  # the cylinder, fixed to the first end
-            add("spring", body, p2, 0.2 * scale)  # the rod, which slides in it
+            raise ValueError(f"links: unknown kind {kind!r} (spring, damper, arrow or ('rod', radius, rgba))")
 
 
 def _ghost_run(plant, x0, t, u, held):

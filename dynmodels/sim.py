@@ -290,7 +290,7 @@ def _check_steps(plant, m, X, U, times, runs, before, batched, plant_index, thre
     """``check_step`` at K book states X (K, n) with inputs U (K, m) at once (stability.stable_at, on
     ``threads`` threads): a state that fails is checked again alone, which raises with its details and
     the run's index."""
-    qpos, qvel, act = (np.array(c) for c in zip(*(plant.to_mujoco(x) for x in X)))
+    qpos, qvel, act = plant.to_mujoco(np.asarray(X, float))
     ok = stability.stable_at(m, scratch(plant), qpos.reshape(len(X), -1), qvel.reshape(len(X), -1),
                              act.reshape(len(X), -1), np.asarray(U, float).reshape(len(X), -1),
                              float(m.opt.timestep), helpers=_pool_datas(plant, threads)[1:])

@@ -150,12 +150,25 @@ def test_a_start_beyond_the_step_limit_in_a_batch_is_named_before_the_run():
 
 
 @pytest.mark.parametrize("name", MUJOCO)
+def test_to_mujoco_of_stacked_states_is_each_states_own_bit_for_bit(name):
+    """A batch's step check converts all its states in one to_mujoco call: each row must be the single
+    state's conversion (the one set_state uses), and round-trip through from_mujoco as it does."""
+    p = dynmodels.load(name)
+    X = _starts(p, np.random.default_rng(7), 6).reshape(2, 3, -1)  # any leading shape
+    stacked = p.to_mujoco(X)
+    for i, j in np.ndindex(2, 3):
+        for whole, one in zip(stacked, p.to_mujoco(X[i, j])):
+            assert whole.shape[:2] == (2, 3) and _same(whole[i, j], one)
+    np.testing.assert_allclose(p.from_mujoco(*stacked), X, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", MUJOCO)
 def test_the_batched_jacobians_are_the_single_ones_bit_for_bit(name):
     p = dynmodels.load(name)
     X = _starts(p, np.random.default_rng(5), 4)
     m = p.model
     ctrl = np.full((4, m.nu), 0.1)
-    parts = [np.array(c).reshape(4, -1) for c in zip(*(p.to_mujoco(x) for x in X))]
+    parts = p.to_mujoco(X)
     batched = stability.jacobians(m, sim.scratch(p), *parts, ctrl)
     for k in range(4):
         single = stability.jacobian(m, sim.scratch(p), *(c[k] for c in parts), ctrl[k])

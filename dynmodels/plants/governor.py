@@ -125,7 +125,9 @@ class Governor(MujocoPlant):
 
     # MuJoCo: qpos = (psi, phi_1, phi_2), qvel = (N omega, phi_dot_1, phi_dot_2); phi is the arms' mean.
     def to_mujoco(self, x):
-        return np.array([0.0, x[0], x[0]]), np.array([self.params["N"] * x[2], x[1], x[1]]), np.zeros(0)
+        x = np.asarray(x, float)
+        return (np.stack([np.zeros(x.shape[:-1]), x[..., 0], x[..., 0]], axis=-1),
+                np.stack([self.params["N"] * x[..., 2], x[..., 1], x[..., 1]], axis=-1), np.zeros(x.shape[:-1] + (0,)))
 
     def from_mujoco(self, qpos, qvel, act):
         qpos, qvel = np.asarray(qpos), np.asarray(qvel)

@@ -87,7 +87,9 @@ class QuarterCar(MujocoPlant):
 
     # MuJoCo: qpos = (z_u, z_s - z_u), qvel likewise, act = (z_r,).
     def to_mujoco(self, x):
-        return np.array([x[2], x[0]]), np.array([x[3], x[1] - x[3]]), np.zeros(1)
+        x = np.asarray(x, float)
+        return (np.stack([x[..., 2], x[..., 0]], axis=-1), np.stack([x[..., 3], x[..., 1] - x[..., 3]], axis=-1),
+                np.zeros(x.shape[:-1] + (1,)))
 
     link_radius = 0.05
 

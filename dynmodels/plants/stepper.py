@@ -123,7 +123,8 @@ class Stepper(MujocoPlant):
             plugin.config = {**plugin.config, **{k: repr(p[k]) for k in ("R", "L", "K_b", "R_t")}}
 
     def to_mujoco(self, x):
-        return x[:1].copy(), x[1:2].copy(), x[2:4].copy()
+        x = np.array(x, float)
+        return x[..., :1], x[..., 1:2], x[..., 2:4]
 
     def from_mujoco(self, qpos, qvel, act):
         qpos, qvel, act = np.asarray(qpos), np.asarray(qvel), np.asarray(act)

@@ -127,9 +127,11 @@ class Vehicle(MujocoPlant):
     # MuJoCo's frame has Y left and yaw counter-clockwise, the book's y right and theta clockwise:
     # psi = -theta, r = -omega_z, body lateral velocity v = -y_dot; the fixed-frame Y is the same.
     def to_mujoco(self, x):
-        psi, v, u = -x[1], -x[0], self.params["v_x"]
-        qvel = [u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi), -x[2]]
-        return np.array([0.0, x[3], psi]), np.array(qvel), np.zeros(0)
+        x = np.asarray(x, float)
+        psi, v, u = -x[..., 1], -x[..., 0], self.params["v_x"]
+        qvel = [u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi), -x[..., 2]]
+        return (np.stack([np.zeros(x.shape[:-1]), x[..., 3], psi], axis=-1), np.stack(qvel, axis=-1),
+                np.zeros(x.shape[:-1] + (0,)))
 
     def from_mujoco(self, qpos, qvel, act):
         qpos, qvel = np.asarray(qpos), np.asarray(qvel)
