@@ -334,6 +334,14 @@ class MujocoPlant(Plant):
         Drawing only: the physics is the MJCF's. Default: none."""
         return []
 
+    @staticmethod
+    def input_arrow(point, direction, value: float, full: float, length: float) -> tuple:
+        """An "arrow" link for an input ``value`` acting at ``point`` along the unit ``direction``:
+        ``length`` metres long at the input's full scale ``full`` (its check box), proportional below
+        it, reversed for a negative value."""
+        point, direction = np.asarray(point, float), np.asarray(direction, float)
+        return ("arrow", point, point + direction * (length * float(value) / float(full)))
+
     def trace(self, model, data):
         """A world point (3,) the video records at every frame and draws as a line through the recorded
         points (the vehicle's driven path), or None (the default: no trace). Each recorded point moves by
