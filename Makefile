@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml requirements.lock $(PLUGIN_SOURCES)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q -r requirements.lock
 	$(BIN)/python -m pip install -q --no-deps -e .
+	$(BIN)/python -m compileall -q dynmodels  # bytecode, as a wheel install has (none is written under PYTHONDONTWRITEBYTECODE)
 	touch $@
 
 demo: $(STAMP)

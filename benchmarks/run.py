@@ -102,13 +102,17 @@ def build_loop() -> Path:
     return exe
 
 
-def run_loop(exe: Path, files: dict, nstep: int, repeats: int) -> dict:
+def loop_command(exe: Path, files: dict, nstep: int, repeats: int) -> list[str]:
     cmd = [str(exe)]
     if files["plugins"]:
         if (MUJOCO_DIR / "plugin").is_dir():
             cmd += ["--plugin-dir", str(MUJOCO_DIR / "plugin")]
         cmd += ["--plugin", files["plugins"]]
-    cmd += [files["model"], files["init"], str(nstep), str(repeats)]
+    return cmd + [files["model"], files["init"], str(nstep), str(repeats)]
+
+
+def run_loop(exe: Path, files: dict, nstep: int, repeats: int) -> dict:
+    cmd = loop_command(exe, files, nstep, repeats)
     done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode:
         raise RuntimeError(f"{' '.join(cmd)} failed ({done.returncode}): {done.stderr.strip()}")
@@ -241,6 +245,20 @@ def bench_feedback(case: Case, rounds: int) -> dict:
 # --------------------------------------------------------------------------------------------------
 # 2c. Batches: simulate(x0=(B, n)) on the rollout thread pool against cores x the C loop.
 
+def run_loops_at_once(exe: Path, files: dict, nstep: int, repeats: int, count: int) -> float:
+    """The summed steps/s of ``count`` C loops run at the same time, one process each: the engine's own
+    rate on every core together (what the cores give when all of them step MuJoCo)."""
+    cmd = loop_command(exe, files, nstep, repeats)
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(count)]
+    total = 0.0
+    for proc in procs:
+        out, err = proc.communicate()
+        if proc.returncode:
+            raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {err.strip()}")
+        total += json.loads(out)["steps_per_s"]
+    return total
+
+
 def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
     from dynmodels import check, sim
 
@@ -248,15 +266,17 @@ def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
     box = np.asarray(check.spec(p).state_box, float)
     X0 = p.x0 + 0.2 * box * np.random.default_rng(0).uniform(-1, 1, (BATCH, len(p.states)))
     t_final = BATCH_STEPS * case.dt
-    c_best = sim_best = 0.0
-    for _ in range(rounds):
+    cores = sim.cores()
+    c_best = all_best = sim_best = 0.0
+    for _ in range(rounds):  # taking turns: one C loop, the C loop on every core at once, simulate
         c_best = max(c_best, run_loop(exe, case.files, BATCH_STEPS * 20, 2)["steps_per_s"])
+        all_best = max(all_best, run_loops_at_once(exe, case.files, BATCH_STEPS * 20, 2, cores))
         elapsed, _ = timed(lambda: p.simulate(x0=X0, t_final=t_final))
         sim_best = max(sim_best, BATCH * BATCH_STEPS / elapsed)
-    cores = sim.cores()
     ratio = sim_best / (cores * c_best)
     return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores,
             "simulate_steps_per_s": sim_best, "c_loop_steps_per_s": c_best, "ratio": ratio,
+            "c_loops_at_once_steps_per_s": all_best, "ratio_at_once": sim_best / all_best,
             "goal": f">= {GOAL_BATCH}", "meets": ratio >= GOAL_BATCH}
 
 
@@ -267,7 +287,12 @@ def bench_import(repeats: int) -> dict:
     """Fresh interpreters, interleaved, best of ``repeats``. The goal compares like with like: dynmodels
     sets MUJOCO_GL=egl where there is no display (headless rendering), and with it `import mujoco` itself
     loads PyOpenGL's EGL module, so the ratio is against `import mujoco` in that same environment; the
-    plain `import mujoco` (MUJOCO_GL unset) is reported beside it."""
+    plain `import mujoco` (MUJOCO_GL unset) is reported beside it. dynmodels' bytecode is compiled first,
+    as a pip install of the wheel leaves it (and as mujoco's is): an editable install run with
+    PYTHONDONTWRITEBYTECODE=1 would otherwise compile dynmodels' sources again at every import (~0.1 s)."""
+    import compileall
+
+    compileall.compile_dir(str(ROOT / "dynmodels"), quiet=1)
     headless = not os.environ.get("DISPLAY") and "MUJOCO_GL" not in os.environ
     plain = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
     same = {**plain, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"} if headless else dict(os.environ)
@@ -368,8 +393,11 @@ def report(res: dict) -> str:
     out += ["", f"2c. batch: simulate(x0=({BATCH}, n)) over {BATCH_STEPS} steps vs cores x C loop, state-steps/s"]
     out.append(table([[r["plant"], f"{r['cores']}", f"{r['simulate_steps_per_s']:,.0f}",
                        f"{r['cores'] * r['c_loop_steps_per_s']:,.0f}", f"{r['ratio']:.2f}x", r["goal"],
-                       verdict(r["meets"])] for r in res["batch"]],
-                     ["plant", "cores", "simulate", "cores x C", "ratio", "goal", ""]))
+                       verdict(r["meets"]), f"{r['c_loops_at_once_steps_per_s']:,.0f}",
+                       f"{r['ratio_at_once']:.2f}x"] for r in res["batch"]],
+                     ["plant", "cores", "simulate", "cores x C", "ratio", "goal", "", "C at once", "ratio"]))
+    out.append("(C at once: the C loop in one process per core, all running together, summed: what this "
+               "machine's cores give when every one steps MuJoCo; no goal)")
     imp = res["import"]
     out += ["", "3. start-up, fresh interpreter, best wall time",
             table([["python -c pass", f"{imp['python_s']:.3f} s", "", "", ""],
