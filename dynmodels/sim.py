@@ -536,11 +536,12 @@ def _check_plants(plants) -> list:
 
 def _run_error(err: SimulationError, run: int | None, plant_index: int | None) -> SimulationError:
     """``err`` with the run (and the plant of a sweep) that raised it named first; also as attributes
-    ``run`` and ``plant_index`` (None where there is one)."""
+    ``run`` and ``plant_index`` (None where there is one), and ``detail``: the message without them (a
+    sweep names its grid point in the plant's place)."""
     where = ", ".join(w for w in (f"plant {plant_index}" if plant_index is not None else "",
                                   f"run {run}" if run is not None else "") if w)
     out = SimulationError(f"{where}: {err}" if where else str(err), err.time, err.state)
-    out.run, out.plant_index = run, plant_index
+    out.run, out.plant_index, out.detail = run, plant_index, str(err)
     return out
 
 

@@ -170,12 +170,16 @@ def _run_points(plants, x0, t_final, u, dt, t0, integrator, threads=None) -> lis
                                        u[b] if u is not None and np.ndim(u) == 3 else u, dt, t0=t0,
                                        integrator=integrator))
             except SimulationError as err:  # named as simulate_many names it
-                raise SimulationError(f"run {b}: {err}", err.time, err.state) from None
-        first = rows[0]
-        out.append(Trajectory(first.t, np.stack([r.x for r in rows]), np.stack([r.u for r in rows]),
-                              first.states, first.inputs, first.plant, first.source, first.meta,
-                              {k: np.stack([r.signals[k] for r in rows]) for k in first.signals}))
+                raise sim._run_error(err, b, None) from None
+        out.append(Trajectory.stack(rows))
     return out
+
+
+def _at_point(err: SimulationError, point) -> SimulationError:
+    """``err`` of one grid point's run(s), named by the point (and its run, in a batch)."""
+    run = getattr(err, "run", None)
+    where = f"grid point {point_text(point)}" + (f", run {run}" if run is not None else "")
+    return SimulationError(f"{where}: {getattr(err, 'detail', str(err))}", err.time, err.state)
 
 
 def _run_chunk(job: dict, points: list[dict[str, float]]) -> dict:
@@ -199,20 +203,15 @@ def _run_chunk(job: dict, points: list[dict[str, float]]) -> dict:
     except SimulationError as err:
         index = getattr(err, "plant_index", None)  # simulate_many names the plant of a list of several
         if index is not None:
-            raise SimulationError(str(err).replace(f"plant {index}", f"grid point {point_text(points[index])}", 1),
-                                  err.time, err.state) from None
+            raise _at_point(err, points[index]) from None
         if len(points) == 1:
-            text = str(err)
-            raise SimulationError(f"grid point {point_text(points[0])}{', ' if text.startswith('run ') else ': '}"
-                                  f"{text}", err.time, err.state) from None
+            raise _at_point(err, points[0]) from None
         # which point failed: rerun them one by one (cheap next to a failed sweep) to name it
         for point, p in zip(points, plants):
             try:
                 _run_points([p], job["x0"], job["t_final"], job["u"], job["dt"], job["t0"], job["integrator"])
             except SimulationError as one:
-                text = str(one)
-                raise SimulationError(f"grid point {point_text(point)}{', ' if text.startswith('run ') else ': '}"
-                                      f"{text}", one.time, one.state) from None
+                raise _at_point(one, point) from None
         raise SimulationError(f"grid points {'; '.join(map(point_text, points))}: {err}", err.time,
                               err.state) from None
     first = trajs[0]

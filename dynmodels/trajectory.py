@@ -257,6 +257,24 @@ class Trajectory:
         raise KeyError(f"{name!r} is neither a state {self.states}, an input {self.inputs} nor a signal "
                        f"{tuple(self.signals)}")
 
+    @classmethod
+    def stack(cls, runs) -> Trajectory:
+        """One batched Trajectory of single runs of one plant on one time grid (the inverse of
+        ``traj[i]``); the first run's plant, source and meta."""
+        runs = list(runs)
+        if not runs or any(r.batch is not None for r in runs):
+            raise InputError("runs must be one or more single-run Trajectories")
+        first = runs[0]
+        for i, r in enumerate(runs[1:], 1):
+            if (r.states, r.inputs, r.plant, tuple(r.signals)) != (first.states, first.inputs, first.plant,
+                                                                   tuple(first.signals)) \
+                    or not np.array_equal(r.t, first.t):
+                raise InputError(f"runs[{i}] is not a run of {first.plant or 'the first run'}'s on the same time "
+                                 f"grid (states, inputs, signals and t must be the first run's)")
+        return cls(first.t, np.stack([r.x for r in runs]), np.stack([r.u for r in runs]), first.states,
+                   first.inputs, first.plant, first.source, dict(first.meta),
+                   {k: np.stack([r.signals[k] for r in runs]) for k in first.signals})
+
     @property
     def dt(self) -> float:
         return float(self.t[1] - self.t[0])

@@ -190,3 +190,18 @@ def test_a_batched_trajectory_saves_as_npz_only(tmp_path):
     assert not (tmp_path / "b.csv").exists()
     batch[1].save(tmp_path / "one.csv")
     assert _same(dynmodels.Trajectory.load(tmp_path / "one.csv").x, batch.x[1])
+
+
+def test_trajectory_stack_is_the_inverse_of_indexing_a_batch():
+    p = dynmodels.load("vehicle")  # a plant with signals (X, Y) beside its states
+    batch = p.simulate(x0=_starts(p, np.random.default_rng(3), 3), t_final=0.1)
+    again = dynmodels.Trajectory.stack(batch[i] for i in range(3))
+    assert again.batch == 3 and _same(again.x, batch.x) and _same(again.u, batch.u) and _same(again.t, batch.t)
+    assert all(_same(again.signals[k], batch.signals[k]) for k in batch.signals) and again.meta == batch.meta
+    with pytest.raises(dynmodels.InputError, match=r"runs must be one or more single-run Trajectories"):
+        dynmodels.Trajectory.stack([])
+    with pytest.raises(dynmodels.InputError, match=r"runs must be one or more single-run"):
+        dynmodels.Trajectory.stack([batch])
+    other = p.simulate(t_final=0.2)
+    with pytest.raises(dynmodels.InputError, match=r"runs\[1\] is not a run of vehicle's on the same time grid"):
+        dynmodels.Trajectory.stack([batch[0], other])
