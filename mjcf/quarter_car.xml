@@ -5,7 +5,8 @@
      The sprung body is nested in the unsprung one, so the suspension joint's coordinate is z_s - z_u and
      k_s, b_s are its stiffness and damping, and F_a acts on both masses. The road is the activation of an
      integrator actuator (act = z_r, ctrl = d = z_r_dot) whose force on z_u is
-     k_t act - k_t z_u = k_t (z_r - z_u): no moving road body, no lag. -->
+     k_t act - k_t z_u = k_t (z_r - z_u): no moving road body, no lag. The road a video shows, the tyre spring
+     and the input arrows are drawn by dynmodels/plants/quarter_car.py from this state (links, trace). -->
 <mujoco model="quarter_car">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 
@@ -20,8 +21,12 @@
   </default>
 
   <worldbody>
-    <geom name="floor" type="plane" pos="0 0 0" size="4 4 0.1" material="grid"/>
+    <!-- below the drawn road (a band whose top is z_r, from z_r - 0.08): the road lies on the ground -->
+    <geom name="floor" type="plane" pos="0 0 -0.1" size="4 4 0.1" material="grid"/>
     <camera name="side" pos="0 -4 0.8" xyaxes="1 0 0 0 0 1"/>
+    <!-- the video's: side on, a little from above, the car at the right (the leading edge: the road goes by
+         to the left) and a stretch of the road it has driven under the state overlay at the left -->
+    <camera name="road" pos="-0.5 -2.4 0.85" xyaxes="1 0 0 0 0.1 1"/>
     <camera name="close" pos="1.2 -2.2 0.6" xyaxes="0.9 0.45 0 -0.1 0.2 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
     <body name="unsprung" pos="0 0 0.3">
@@ -29,6 +34,8 @@
       <!-- m_u (Table 1.4); the masses only slide: their rotational inertia only needs to be valid -->
       <inertial pos="0 0 0" mass="46" diaginertia="1 1 1"/>
       <geom name="wheel" type="cylinder" size="0.3 0.1" zaxis="0 1 0" material="rubber"/>
+      <!-- the rim, so that the wheel reads as a tyre on a wheel (no mass: the inertial above is m_u's) -->
+      <geom name="rim" type="cylinder" size="0.17 0.104" zaxis="0 1 0" material="dark"/>
       <body name="sprung" pos="0 0 0.6">
         <!-- stiffness k_s, damping b_s, mass m_s (Table 1.4) -->
         <joint name="suspension" type="slide" axis="0 0 1" stiffness="14384" damping="1860"/>

@@ -35,7 +35,9 @@ damping, and the motor ``F_a`` on it acts on both masses. The road is the activa
 actuator ``road`` on z_u (act = z_r, ctrl = d = z_r_dot), whose force k_t act - k_t z_u = k_t (z_r - z_u)
 is its gain times act plus its affine bias: no moving road body, no lag. ``edit_spec`` sets m_u, m_s,
 k_s, b_s and the road's gain and bias. State map: qpos = (z_u, z_s - z_u), qvel likewise, act = (z_r,); a
-run starts at z_r = 0 (``to_mujoco``), so there z_u = x3.
+run starts at z_r = 0 (``to_mujoco``), so there z_u = x3. Its videos (camera ``road``) draw the tyre spring
+k_t from the axle to the road at z_r, the input arrows, and the road heights passed under the tyre as a
+profile going by at ``road_speed``, a speed for drawing only: the book's quarter car has none (``links``).
 
 Checks
 The generic checks, at the default tolerances except energy's. The trajectory check drives the book's
@@ -91,16 +93,62 @@ class QuarterCar(MujocoPlant):
         return (np.stack([x[..., 2], x[..., 0]], axis=-1), np.stack([x[..., 3], x[..., 1] - x[..., 3]], axis=-1),
                 np.zeros(x.shape[:-1] + (1,)))
 
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
     link_radius = 0.05
+    video_camera = "road"  # side on, the car at the right, the road it has driven at the left
+    # The book's quarter car has no forward speed: the road only rises and falls under the tyre (z_r). A
+    # video draws the road heights it has passed as a profile going by at this speed, for drawing only.
+    road_speed = 1.5  # m/s: about one period of the check run's road (d = 0.5 sin 6t, 1.05 s) in view
+    trace_drift = (-road_speed, 0.0, 0.0)
+    trace_radius = 0.04  # the road band, 8 cm thick, its top the road height z_r
+    trace_rgba = (0.36, 0.34, 0.31, 1.0)  # asphalt, warmer than the blue-grey floor
+    road_ahead = 0.8  # m of road drawn ahead of the tyre: unknown (d is an input), so level and faint
+    road_before = 3.0  # m of road drawn behind where the run began: unknown too, level at its z_r = 0, faint
+    front = -0.25  # y of the suspension's spring and damper, and d's arrow: between the wheel and the camera
+    tyre_front = -0.15  # y of the tyre spring: just in front of the wheel's face (y = -0.1)
+    arrow_front = -0.45  # y of F_a's arrows: in front of the body's face (y = -0.4) and the springs
+    # m, the input arrows (F_a, d) at their check box's full scale (2000 N, 1 m/s): the check run's
+    # 500 N and 0.5 m/s both 0.2-0.25 m
+    arrow_lengths = (0.8, 0.5)
+    tyre_box = 0.01  # m, the check box's |x3| = |z_u - z_r|: the tyre coil's full colour
 
     def links(self, model, data):
-        """The suspension's spring k_s and damper b_s, in front of the wheel, from its axle to the body's
-        underside (drawn; the joint is the physics)."""
-        axle = data.body("unsprung").xpos
-        body = data.body("sprung").xpos - [0, 0, model.geom_size[model.geom("body").id][2]]
-        front = -0.25  # y: between the wheel and the side camera
-        return [("spring", (axle[0] - 0.2, front, axle[2]), (body[0] - 0.2, front, body[2])),
-                ("damper", (axle[0] + 0.2, front, axle[2]), (body[0] + 0.2, front, body[2]))]
+        """What a video draws besides the geoms (Ex. 1.5, Fig. 1.27): the suspension's spring k_s and damper
+        b_s from the axle to the body's underside; the tyre spring k_t from the axle to the road under it,
+        at z_r; the actuator force F_a where it acts, up on the body and down on the wheel; the road
+        velocity d at the road under the tyre; and the road ahead, level and faint (it is not known yet),
+        and the road before the run began, level at its start z_r = 0 (``to_mujoco``), faint.
+
+        Every drawn end is a real position of the state (plus a constant offset in y, towards the
+        camera). The tyre deflection z_u - z_r is millimetres (k_t is 20 k_s): the coil's length changes
+        by exactly that, too little to see, so its colour shows it, grey at none, towards red compressed
+        and blue stretched, full at the check box's 1 cm."""
+        x_w, _, axle = data.body("unsprung").xpos
+        body = data.body("sprung").xpos[2] - model.geom_size[model.geom("body").id][2]
+        top = data.body("unsprung").xpos[2] + model.geom_size[model.geom("wheel").id][0]  # the wheel's top
+        z_r = road_height(model, data)
+        f_a, d = data.ctrl[model.actuator("F_a").id], data.ctrl[model.actuator("road").id]
+        y, ya, (long_f, long_d) = self.front, self.arrow_front, self.arrow_lengths
+        box = QuarterCarCheck.input_box
+        up, down = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
+        faint = ("rod", self.trace_radius, self.trace_rgba[:3] + (0.35,))
+        r = self.trace_radius
+        start = x_w - self.road_speed * data.time  # where the road under the tyre at t = 0 has gone by to
+        return [("spring", (x_w - 0.2, y, axle), (x_w - 0.2, y, body)),
+                ("damper", (x_w + 0.2, y, axle), (x_w + 0.2, y, body)),
+                *tyre_coil((x_w, self.tyre_front, axle), (x_w, self.tyre_front, z_r),
+                           data.joint("z_u").qpos[0] - z_r, self.tyre_box),
+                (faint, (x_w, 0.0, z_r - r), (x_w + self.road_ahead, 0.0, z_r - r)),
+                (faint, (start - self.road_before, 0.0, -r), (start, 0.0, -r)),
+                self.input_arrow((x_w, ya, body), up, f_a, box[0], long_f),  # F_a on m_s, up
+                self.input_arrow((x_w, ya, top), down, f_a, box[0], long_f),  # and -F_a on m_u
+                self.input_arrow((x_w, y, z_r), up, d, box[1], long_d)]  # the road's velocity, up
+
+    def trace(self, model, data):
+        """The road under the tyre, recorded each frame: its height z_r (the road band's top; the point is
+        its centre line), drifting back at ``road_speed``."""
+        x_w = data.body("unsprung").xpos[0]
+        return np.array([x_w, 0.0, road_height(model, data) - self.trace_radius])
 
     def from_mujoco(self, qpos, qvel, act):
         qpos, qvel, act = np.asarray(qpos), np.asarray(qvel), np.asarray(act)
@@ -167,6 +215,35 @@ class QuarterCar(MujocoPlant):
         fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
                      f"Table 1.4{extra}", fontsize="medium")
         return fig
+
+
+def road_height(model, data) -> float:
+    """z_r: the activation of the actuator ``road``."""
+    return float(data.act[model.actuator_actadr[model.actuator("road").id]])
+
+
+TYRE_TURNS = 6  # fewer, thicker turns than the suspension's coil: the tyre is 20 times as stiff
+TYRE_COIL = (0.06, 0.011)  # the tyre coil's radius and its wire's, m
+GREY, RED, BLUE = np.array([0.75, 0.75, 0.78]), np.array([0.9, 0.2, 0.15]), np.array([0.2, 0.45, 0.95])
+
+
+def tyre_coil(top, bottom, deflection: float, box: float) -> list:
+    """The tyre spring as a helix of ("rod", wire, rgba) links from ``top`` (the axle) to ``bottom`` (the
+    road under it): its ends the real points, so it is exactly as long as the axle is above the road. Its
+    colour shows the tyre ``deflection`` z_u - z_r, which is millimetres: grey at none, towards red
+    compressed (< 0) and blue stretched, fully at |deflection| = ``box``."""
+    top, bottom = np.asarray(top, float), np.asarray(bottom, float)
+    s = min(1.0, abs(deflection) / box)
+    rgba = (*((1 - s) * GREY + s * (RED if deflection < 0 else BLUE)), 1.0)
+    radius, wire = TYRE_COIL
+    u = np.linspace(0.0, 1.0, 12 * TYRE_TURNS + 1)
+    along = 0.1 + 0.8 * u  # straight lead-ins at both ends, as the suspension's coil has
+    phase = 2 * np.pi * TYRE_TURNS * u
+    points = (top + np.outer(along, bottom - top) + radius * np.outer(np.cos(phase), [1.0, 0.0, 0.0])
+              + radius * np.outer(np.sin(phase), [0.0, 1.0, 0.0]))
+    points = np.vstack([top, points, bottom])
+    kind = ("rod", wire, rgba)
+    return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
 
 
 class QuarterCarCheck(CheckSpec):
