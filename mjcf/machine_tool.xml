@@ -3,7 +3,9 @@
      screw is a torsional spring k between N theta_m and the load angle theta_l; the load has I_l, c_l.
      Gear and screw together are one fixed tendon of length N theta_m - theta_l with stiffness k, so
      MuJoCo applies -N k (N theta_m - theta_l) to the motor and +k (N theta_m - theta_l) to the load.
-     Table 1.5: I_m = 1e-4, I_l = 1e-3 N m s^2/rad, c_m = c_l = 0.01 N m s/rad, k = 1 N m/rad, N = 1/5. -->
+     Table 1.5: I_m = 1e-4, I_l = 1e-3 N m s^2/rad, c_m = c_l = 0.01 N m s/rad, k = 1 N m/rad, N = 1/5.
+     The mount, gearbox, bearing, load wheel and stripes are drawing only (no contact, no mass); a video
+     draws the screw's twist over it (dynmodels.plants.machine_tool). -->
 <mujoco model="machine_tool">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 
@@ -19,25 +21,55 @@
       <!-- rotors turn about x; their inertia about x is set from I_m, I_l by the plant module -->
       <joint type="hinge" axis="1 0 0"/>
     </default>
+    <default class="stand">
+      <!-- fixed supports, drawn only (the world's geoms carry nothing) -->
+      <geom type="box" material="ground"/>
+    </default>
+    <default class="pointer">
+      <!-- a stripe on a rotor: a plain cylinder turning about its own axis looks still -->
+      <geom type="box" material="neutral"/>
+    </default>
+    <default class="point">
+      <!-- where the video's drawing attaches (dynmodels.plants.machine_tool.links); hidden -->
+      <site group="5"/>
+    </default>
   </default>
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -0.15" size="2 2 0.1" material="grid"/>
     <camera name="side" pos="0 -1.2 0.3" xyaxes="1 0 0 0 0.25 1"/>
-    <camera name="close" pos="-0.3 -0.5 0.2" xyaxes="1 0 0 0 0.3 1"/>
-    <light name="key" pos="0 -3 2" dir="0 1 -0.6"/>
-    <body name="motor" pos="-0.3 0 0">
+    <camera name="close" pos="0.3 -0.5 0.2" xyaxes="1 0 0 0 0.3 1"/>
+    <!-- the video's: from behind the motor's end, so that the screw's twist shows as its marks turn
+         (seen from this side a mark turned 0 to 1.5 rad, the check run's, never points along the view) -->
+    <camera name="drive" pos="0.58 0.55 0.46" xyaxes="-0.602 0.799 0 -0.371 -0.28 0.885"/>
+    <light name="key" pos="1.2 1.5 2" dir="-0.45 -0.55 -0.7"/>
+    <!-- the motor's mount, the gearbox (gear N = N1/N2 inside) and the lead screw's bearing block -->
+    <geom name="mount" class="stand" pos="0.3 0 -0.1" size="0.05 0.04 0.05"/>
+    <geom name="gearbox" class="stand" pos="0.19 0 -0.045" size="0.05 0.06 0.105" material="dark"/>
+    <geom name="bearing" class="stand" pos="-0.475 0 -0.06" size="0.02 0.035 0.09"/>
+    <!-- the screw's ends: it leaves the gearbox at screw_in and meets the load at screw_out -->
+    <site name="screw_in" class="point" pos="0.14 0 0"/>
+    <site name="screw_out" class="point" pos="-0.44 0 0"/>
+    <body name="motor" pos="0.3 0 0">
       <!-- damping c_m, inertia I_m (Table 1.5); the mass only needs to be valid: a rotor only turns -->
       <joint name="theta_m" class="shaft" damping="0.01"/>
       <inertial pos="0 0 0" mass="0.5" diaginertia="1e-4 1e-4 1e-4"/>
       <geom name="motor" type="cylinder" size="0.05 0.06" zaxis="1 0 0" material="self"/>
+      <!-- its angle theta_m: a stripe along the top and a hand on the end face, both at +z at rest -->
+      <geom name="motor_stripe" class="pointer" pos="0 0 0.05" size="0.061 0.008 0.004"/>
+      <geom name="motor_hand" class="pointer" pos="0.061 0 0.027" size="0.004 0.008 0.027"/>
     </body>
-    <body name="load" pos="0.3 0 0">
-      <!-- damping c_l, inertia I_l (Table 1.5); the mass only needs to be valid -->
+    <body name="load" pos="-0.3 0 0">
+      <!-- damping c_l, inertia I_l (Table 1.5); the mass only needs to be valid. The screw is drawn rigid
+           here; the video draws its twist over it -->
       <joint name="theta_l" class="shaft" damping="0.01"/>
       <inertial pos="0 0 0" mass="2" diaginertia="1e-3 1e-3 1e-3"/>
-      <geom name="screw" type="cylinder" size="0.01 0.25" zaxis="1 0 0"/>
-      <geom name="marker" type="box" pos="0 0 0.03" size="0.02 0.005 0.02" material="effector"/>
+      <geom name="screw" type="cylinder" fromto="0.44 0 0 -0.245 0 0" size="0.012"/>
+      <!-- the load (table and workpiece seen through the screw) as a wheel at the screw's end; its angle
+           theta_l, the book's output, as the motor's: a stripe on the rim and a hand, at +z at rest -->
+      <geom name="load" type="cylinder" pos="-0.225 0 0" size="0.08 0.02" zaxis="1 0 0" material="effector"/>
+      <geom name="marker" class="pointer" pos="-0.225 0 0.08" size="0.021 0.008 0.004"/>
+      <geom name="load_hand" class="pointer" pos="-0.204 0 0.042" size="0.004 0.008 0.038"/>
     </body>
   </worldbody>
 

@@ -126,6 +126,19 @@ class CartPole(MujocoPlant):
         return (0.5 * (M + m) * v**2 + m * l * np.cos(th) * v * w + 0.5 * (4 / 3) * m * l**2 * w**2
                 + m * g * l * np.cos(th))
 
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    link_radius = 0.05  # the arrow 2.5 cm wide, for a cart 0.4 m long
+    arrow_length = 1.5  # m, the arrow at the check box's full u (20 N): inside the tracking camera's view
+    arrow_front = -0.13  # y of the arrow: on the cart's face towards the cameras (the cart's is at -0.1)
+
+    def links(self, model, data):
+        """The control force u on the cart ((1.62): along the track) as an arrow from the cart's centre,
+        towards +x for u > 0, ``arrow_length`` at the check box's full u, drawn on the cart's front face."""
+        cart = data.body("cart").xpos
+        point = np.array([cart[0], self.arrow_front, cart[2]])
+        u = data.ctrl[model.actuator("u").id]
+        return [self.input_arrow(point, (1.0, 0.0, 0.0), u, CartPoleCheck.input_box[0], self.arrow_length)]
+
     def linearize(self, x, u=None, source="book"):
         if self.params["mu_c"] > 0 and abs(float(np.asarray(x, dtype=float)[3])) < 1e-5:
             raise InputError("cartpole: the Coulomb friction mu_c sign(x_dot) has no derivative at x_dot = 0; "

@@ -33,6 +33,15 @@ and +k (N theta_m - theta_l) to the load. A tendon's joint coefficients are fixe
 ``edit_spec`` rebuilds the tendon with the gear ratio. State map: dof_order (0, 1), that is
 (qpos[0], qvel[0], qpos[1], qvel[1]).
 
+The other geoms (the motor's mount, the gearbox, the screw's bearing block, the load's wheel, the stripes
+that show the rotors' angles), the sites ``screw_in`` and ``screw_out`` and the camera ``drive`` are
+drawing only: nothing collides, and inertiafromgeom is off. A video (``links``) draws the screw's twist
+N theta_m - theta_l, the torsional spring of Fig. 1.29, as marks from the gearbox to the load, their
+angles linear from the gear end to the load end. The check run's twist is 0.1 rad at the start and at
+most 0.005 rad after 0.5 s (about the torque N tau_m it carries, over k): too small to see, so the marks
+draw it ``twist_scale`` = 100 times over, the load end at its true theta_l and the gear end at
+theta_l + 100 (N theta_m - theta_l). The motor torque tau_m is an arrow tangent to the motor's rim.
+
 Checks
 The generic checks, at the default tolerances except energy's. The check runs start with the load turned
 0.1 rad against the motor (the screw twisted), x0 = (0, 0, 0.1, 0); the order checks run 2 s at 4 ms
@@ -100,6 +109,57 @@ class MachineTool(MujocoPlant):
         p = self.params
         tm, wm, tl, wl = x
         return 0.5 * (p["I_m"] * wm**2 + p["I_l"] * wl**2 + p["k"] * (p["N"] * tm - tl) ** 2)
+
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    video_camera = "drive"  # from behind the motor's end, above: turns about the screw show
+    link_radius = 0.02  # the torque arrow 1 cm wide, for a drive 0.9 m long
+    # The check run's screw twists 0.1 rad at the start and 0.005 rad once it follows the input (k twist is
+    # about the torque N tau_m it carries): 0.3 deg is invisible, so the marks draw the twist this many times
+    # over, the load end at its true theta_l (the book's output) and the gear end at
+    # theta_l + twist_scale (N theta_m - theta_l); 1 draws both ends true.
+    twist_scale = 100.0
+    marks = 17  # marks along the screw
+    mark_reach = 0.06  # m: a mark's tip from the screw's axis
+    mark_rgba = (0.98, 0.78, 0.2, 1.0)  # amber, apart from the motor (blue), load (red) and arrow (orange)
+    untwisted_rgba = (0.9, 0.92, 0.95, 0.65)  # a faint line where the marks' tips would be without twist
+    arrow_length = 0.3  # m, the arrow at the check box's full tau_m (0.05 N m)
+    arrow_angle = -0.85  # rad about x from +z: the point of the motor's rim that faces the "drive" camera
+
+    def screw_angles(self, data) -> np.ndarray:
+        """The drawn angle of each mark along the screw, gear end first: from theta_l + twist_scale
+        (N theta_m - theta_l) to theta_l, linear in between (a uniform shaft under a torque at its ends)."""
+        N = self.params["N"]
+        theta_m, theta_l = data.joint("theta_m").qpos[0], data.joint("theta_l").qpos[0]
+        s = np.linspace(0.0, 1.0, self.marks)  # 0 at the gear, 1 at the load
+        return theta_l + self.twist_scale * (1.0 - s) * (N * theta_m - theta_l)
+
+    def links(self, model, data):
+        """What a video draws besides the geoms (Ex. 1.6, Figs. 1.28, 1.29): the lead screw's twist
+        N theta_m - theta_l (the torsional spring k) as a row of marks from the gearbox to the load, each a
+        radial fin at its angle along the screw (``screw_angles``: drawn ``twist_scale`` times over), their
+        tips joined into a line that winds as a helix when the screw is twisted; and the motor torque
+        tau_m as an arrow tangent to the motor's rim, in the direction it turns the motor."""
+        a, b = data.site("screw_in").xpos.copy(), data.site("screw_out").xpos.copy()
+        core = model.geom_size[model.geom("screw").id][0]
+        kind = ("rod", 0.3 * core, self.mark_rgba)
+        tips, out = [], []
+        for s, phi in zip(np.linspace(0.0, 1.0, self.marks), self.screw_angles(data)):
+            centre, radial = a + s * (b - a), _radial(phi)
+            tips.append(centre + self.mark_reach * radial)
+            out.append((kind, centre + core * radial, tips[-1]))
+        out += [(kind, p, q) for p, q in zip(tips[:-1], tips[1:])]
+        rest = self.mark_reach * _radial(data.joint("theta_l").qpos[0])  # the screw turned rigidly with the load
+        out.append((("rod", 0.25 * core, self.untwisted_rgba), a + rest, b + rest))
+        radius = model.geom_size[model.geom("motor").id][0] + 0.5 * self.link_radius
+        point = data.body("motor").xpos + radius * _radial(self.arrow_angle)
+        tangent = _radial(self.arrow_angle + np.pi / 2)  # x cross the radial: where a positive tau_m turns it
+        tau_m = data.ctrl[model.actuator("tau_m").id]
+        return out + [self.input_arrow(point, tangent, tau_m, MachineToolCheck.input_box[0], self.arrow_length)]
+
+
+def _radial(phi):
+    """The unit vector at the angle phi about +x from +z: where a rotor's +z points once turned by phi."""
+    return np.array([0.0, -np.sin(phi), np.cos(phi)])
 
 
 class MachineToolCheck(CheckSpec):

@@ -71,12 +71,22 @@ class MassSpringDamper(MujocoPlant):
         p = self.params
         return 0.5 * (p["M"] * x[1] ** 2 + p["K"] * x[0] ** 2)
 
+    arrow_length = 0.5  # m, the arrow at the check box's full F (50 N), which holds the mass 0.5 m out
+    arrow_front = -0.13  # y of the arrow: on the mass's face towards the cameras (the mass's is at -0.1)
+
     def links(self, model, data):
-        """The spring K and the damper B from the wall's face to the mass's (drawn; the joint is the physics)."""
+        """The spring K and the damper B from the wall's face to the mass's (drawn; the joint is the physics),
+        and the force F (Ex. 1.9) as an arrow from the mass's centre, towards +x for F > 0,
+        ``arrow_length`` at the check box's full F, drawn on the mass's front face."""
         wall = model.geom("wall")
         x_wall = model.geom_pos[wall.id][0] + model.geom_size[wall.id][0]
-        x_mass = data.body("mass").xpos[0] - model.geom_size[model.geom("mass").id][0]
-        return [("spring", (x_wall, 0, 0.04), (x_mass, 0, 0.04)), ("damper", (x_wall, 0, -0.05), (x_mass, 0, -0.05))]
+        centre = data.body("mass").xpos
+        x_mass = centre[0] - model.geom_size[model.geom("mass").id][0]
+        F = data.ctrl[model.actuator("F").id]
+        arrow = self.input_arrow((centre[0], self.arrow_front, centre[2]), (1.0, 0.0, 0.0), F,
+                                 MassSpringDamperCheck.input_box[0], self.arrow_length)
+        return [("spring", (x_wall, 0, 0.04), (x_mass, 0, 0.04)), ("damper", (x_wall, 0, -0.05), (x_mass, 0, -0.05)),
+                arrow]
 
 
 class MassSpringDamperCheck(CheckSpec):

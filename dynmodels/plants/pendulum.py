@@ -72,6 +72,23 @@ class Pendulum(MujocoPlant):
         M, l, g = self.params["M"], self.params["l"], self.params["g"]
         return 0.5 * M * l * l * x[1] ** 2 + M * g * l * (1 - np.cos(x[0]))
 
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    link_radius = 0.06  # the arrow 3 cm wide, as the rod, for a pendulum 2 m long
+    arrow_length = 2.0  # m, the arrow at the check box's full u (40 N m): as long as the rod
+    arrow_front = -0.2  # y of the arrow: in front of the bob (radius 0.15), towards the cameras
+
+    def links(self, model, data):
+        """The hub torque u (Ex. 1.2 plus the control input) as the push it gives the bob: an arrow from the
+        bob's centre along the tangent of its circle, towards increasing theta for u > 0 (its length
+        ``arrow_length`` at the check box's full u, moved towards the camera so the bob does not hide it)."""
+        hinge = model.joint("hinge").id
+        bob = data.geom("bob").xpos
+        tangent = np.cross(data.xaxis[hinge], bob - data.xanchor[hinge])  # axis x radius: where theta grows
+        point = np.array([bob[0], self.arrow_front, bob[2]])
+        u = data.ctrl[model.actuator("u").id]
+        return [self.input_arrow(point, tangent / np.linalg.norm(tangent), u, PendulumCheck.input_box[0],
+                                 self.arrow_length)]
+
 
 class PendulumCheck(CheckSpec):
     """How the cross-check exercises the pendulum plant (dynmodels.checkspec)."""

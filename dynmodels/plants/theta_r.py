@@ -89,6 +89,28 @@ class ThetaR(MujocoPlant):
         return (0.5 * m1 * r1**2 * w**2 + 0.5 * m2 * (v**2 + r**2 * w**2)
                 + (m1 * r1 + m2 * r) * g * np.sin(theta))
 
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    link_radius = 0.06  # the arrows 3 cm wide, for an arm 1 to 2 m long
+    arrow_length = 0.8  # m, an arrow at its check box's full input (T_theta 150 N m, F_r 60 N)
+    arrow_front = -0.2  # y of the arrows: in front of the masses (radius 0.14 and 0.1), towards the cameras
+
+    def links(self, model, data):
+        """The two inputs of (1.33) where they act: the hub torque T_theta as the push it gives the arm at the
+        lumped mass m1 (radius r1), an arrow across the arm towards increasing theta for T_theta > 0; the
+        radial force F_r on the load m2, an arrow along the arm, outward for F_r > 0. Each from its mass's
+        centre, ``arrow_length`` at its check box's full input, moved towards the camera."""
+        hinge = model.joint("theta").id
+        radial = data.xmat[model.body("arm").id].reshape(3, 3)[:, 0]  # the arm's x axis: (cos, 0, sin) theta
+        tangent = np.cross(data.xaxis[hinge], radial)  # axis x radius: where theta grows
+        full_T, full_F = ThetaRCheck.input_box
+        out = []
+        for geom, direction, actuator, full in (("m1", tangent, "T_theta", full_T), ("m2", radial, "F_r", full_F)):
+            centre = data.geom(geom).xpos
+            point = np.array([centre[0], self.arrow_front, centre[2]])
+            out.append(self.input_arrow(point, direction, data.ctrl[model.actuator(actuator).id], full,
+                                        self.arrow_length))
+        return out
+
 
 class ThetaRCheck(CheckSpec):
     """How the cross-check exercises the theta r plant (dynmodels.checkspec)."""

@@ -75,9 +75,18 @@ class TwoMassSpring(MujocoPlant):
         p = self.params
         return 0.5 * (p["m1"] * x[1] ** 2 + p["m2"] * x[3] ** 2 + p["k"] * (x[0] - x[2]) ** 2)
 
+    arrow_length = 1.0  # m, the arrow at the check box's full u (2 N)
+    arrow_front = -0.13  # y of the arrow: on cart 1's face towards the cameras (the cart's is at -0.1)
+
     def links(self, model, data):
-        """The spring k between the carts' hooks (drawn; the fixed tendon "spring" of the MJCF is the physics)."""
-        return [("spring", data.site("hook1").xpos.copy(), data.site("hook2").xpos.copy())]
+        """The spring k between the carts' hooks (drawn; the fixed tendon "spring" of the MJCF is the physics),
+        and the force u on cart 1 (Ex. 1.8) as an arrow from its centre, towards +x for u > 0,
+        ``arrow_length`` at the check box's full u, drawn on the cart's front face."""
+        centre = data.body("cart1").xpos
+        u = data.ctrl[model.actuator("u").id]
+        arrow = self.input_arrow((centre[0], self.arrow_front, centre[2]), (1.0, 0.0, 0.0), u,
+                                 TwoMassSpringCheck.input_box[0], self.arrow_length)
+        return [("spring", data.site("hook1").xpos.copy(), data.site("hook2").xpos.copy()), arrow]
 
 
 class TwoMassSpringCheck(CheckSpec):
