@@ -142,20 +142,23 @@ def cmd_render(args) -> int:
 
     _positive(args.seconds, "--seconds")
     _positive(args.fps, "--fps")
+    _positive(args.speed, "--speed")
     check_output(args.out, render.SUFFIXES, field="-o")
     suffix = os.path.splitext(args.out)[1].lower()
     size = _size(args.size, suffix)
     plant = load(args.name, args.preset, **_params(args.param))
     seconds = min(plant.t_final, 10.0) if args.seconds is None else float(args.seconds)
     fps = float(args.fps)
-    render.check_budget(plant, seconds, fps, size, names=("--seconds", "--fps", "--size"))
-    n_frames = render.frame_count(seconds, fps)
+    speed = render.video_speed(plant, args.speed, "--speed")  # None: the plant's (the stepper's 0.1)
+    render.check_budget(plant, seconds, fps, size, names=("--seconds", "--fps", "--size"), speed=speed,
+                        speed_name="--speed")
+    n_frames = render.frame_count(seconds, fps, speed)
     check_output(args.out, render.SUFFIXES, render.estimate_bytes(n_frames, *size, suffix), field="-o")
     x0, u = _demo(plant, render.run_seconds(plant, seconds), _floats(args.x0, "--x0") if args.x0 else None)
     try:
         images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=fps, size=size,
                                camera=args.camera, progress=render.progress_bar(), ghost=args.ghost,
-                               overlay=not args.no_overlay)
+                               overlay=not args.no_overlay, speed=speed)
     except render.RenderError as egl_error:
         if os.environ.get("MUJOCO_GL") != "egl" or "DYNMODELS_GL_FALLBACK" in os.environ:
             raise
@@ -166,7 +169,8 @@ def cmd_render(args) -> int:
         env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa", "DYNMODELS_GL_FALLBACK": "1"}
         return _child([sys.executable, "-m", "dynmodels.cli", *(args.argv or sys.argv[1:])], env)
     path = render.write(args.out, images, fps, field="-o")
-    print(f"wrote {path}: {docs.plural(len(images), 'frame')} at {fps:g} fps")
+    slowed = f" ({render.speed_label(speed)})" if speed != 1 else ""
+    print(f"wrote {path}: {docs.plural(len(images), 'frame')} at {fps:g} fps{slowed}")
     return 0
 
 
@@ -318,6 +322,9 @@ def main(argv=None) -> int:
     p.add_argument("--seconds", type=_number, help="length (default: the plant's run, at most 10 s)")
     p.add_argument("--fps", type=_number, default=30.0)
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    p.add_argument("--speed", type=_number, help="simulated seconds per second of video, e.g. 0.1 for slow "
+                   "motion x1/10 (default: the plant's, 1 but for fast plants: the stepper's 0.1); --seconds "
+                   "stays the simulated length")
     p.add_argument("--camera", help="a camera of the model (default: its first)")
     p.add_argument("--x0", help="initial state, comma-separated, book order")
     p.add_argument("--ghost", action="store_true", help="draw the book's ODE from the same start and inputs as a "

@@ -323,6 +323,7 @@ class MujocoPlant(Plant):
     # the camera a video uses when none is asked for (None: the model's first): one that keeps the moving
     # parts in the frame (the cart-pole's tracking camera)
     video_camera: ClassVar[str | None] = None
+    video_speed: ClassVar[float] = 1.0  # a video's simulated seconds per second (0.1: slow motion x1/10)
 
     def links(self, model, data) -> list:
         """What a video draws at this instant besides the model's geoms (``dynmodels.render``), read from

@@ -4,7 +4,8 @@ imageio-ffmpeg package), whole or not at all.
 
 Visual settings (mjcf/common/visual.xml): a 1024 shadow map, four times faster than MuJoCo's default 4096
 on this CPU renderer, with a headlight, a gradient skybox and a checker floor; whole videos at 640x480 run
-at 4-13 frames/s here (benchmarks/render.py).
+at 4-13 frames/s here (benchmarks/render.py). A fast plant's video plays in slow motion (its
+``video_speed``, simulated seconds per second of video: the stepper's 0.1), the same run's steps.
 """
 
 from __future__ import annotations
@@ -84,11 +85,50 @@ def check_video_args(fps, size, seconds=None, names=("fps", "size", "seconds")):
     return fps, width, height
 
 
-def frame_count(seconds: float, fps: float) -> float:
-    """The number of frames of a video of ``seconds`` at ``fps``: round(seconds * fps) + 1 (a float:
-    inf where the product overflows)."""
-    n = float(seconds) * float(fps)
+def check_speed(speed, field: str = "speed") -> float:
+    """Checked ``speed``, simulated seconds per second of video (0.1: slow motion x1/10): a finite
+    number > 0; the message calls it ``field`` (the CLI: --speed)."""
+    try:
+        value = float(speed)
+    except (TypeError, ValueError, OverflowError):
+        value = float("nan")
+    if isinstance(speed, (bool, np.bool_)) or not (np.isfinite(value) and value > 0):
+        raise InputError(f"{field} (simulated seconds per second of video) must be a finite number > 0, got "
+                         f"{speed!r}")
+    return value
+
+
+def video_speed(plant, speed=None, field: str = "speed") -> float:
+    """The checked ``speed`` of a video of ``plant``; None: the plant's ``video_speed`` (1.0 where it has
+    none: real time)."""
+    return check_speed(getattr(plant, "video_speed", 1.0) if speed is None else speed, field)
+
+
+def speed_label(speed: float) -> str:
+    """How a video's overlay states its speed: "" at real time, "slow motion x1/10" at 0.1, "slow motion
+    x0.3" at 0.3, "fast motion x2" at 2."""
+    speed = float(speed)
+    if speed == 1:
+        return ""
+    if speed > 1:
+        return f"fast motion x{speed:.3g}"
+    n = 1 / speed
+    return f"slow motion x1/{round(n)}" if abs(n - round(n)) <= 1e-9 * n else f"slow motion x{speed:.3g}"
+
+
+def frame_count(seconds: float, fps: float, speed: float = 1.0) -> float:
+    """The number of frames of a video of a run of ``seconds`` at ``fps``, played at ``speed`` simulated
+    seconds per second of video: round(seconds / speed * fps) + 1 (a float: inf where it overflows)."""
+    n = float(seconds) / float(speed) * float(fps)
     return float(round(n)) + 1 if np.isfinite(n) else n
+
+
+def frame_steps(n_frames: int, n_steps: int, dt: float, fps: float, speed: float = 1.0) -> np.ndarray:
+    """(n_frames,) int: the step index that each frame j shows, the grid point of step dt nearest its
+    simulated time j * speed / fps, at most n_steps (the run's end). Slow motion picks other instants of
+    the same run: the steps are simulate's whatever the speed."""
+    # j * speed / fps / dt in this order: at speed 1 the same floats as a real-time video always had
+    return np.minimum(n_steps, np.rint(np.arange(n_frames) * float(speed) / fps / dt).astype(int))
 
 
 def run_seconds(plant, seconds: float) -> float:
@@ -100,15 +140,18 @@ def run_seconds(plant, seconds: float) -> float:
     return max(1, round(float(seconds) / plant.dt)) * plant.dt
 
 
-def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size")) -> None:
+def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size"), speed: float = 1.0,
+                 speed_name: str = "speed") -> None:
     """Raise InputError, before any work, when the frames (frames x height x width x 3 bytes, held in
-    memory until the file is written) or the run's steps (a float64 of time and of each input a step)
-    would exceed the cap of ``dynmodels.limits``, giving their number and the memory they would take.
-    ``names``: what the message calls seconds, fps and size (the CLI: --seconds, --fps, --size)."""
+    memory until the file is written; a slowed video has 1/speed times more) or the run's steps (a
+    float64 of time and of each input a step) would exceed the cap of ``dynmodels.limits``, giving their
+    number and the memory they would take. ``names``: what the message calls seconds, fps and size (the
+    CLI: --seconds, --fps, --size); ``speed_name``: the speed (--speed)."""
     width, height = size
     length, rate, pixels = names
-    limits.check_size("frames", frame_count(seconds, fps), width * height * 3,
-                      f"shorten {length}, or lower {rate} or {pixels}")
+    faster = f", or raise {speed_name}" if speed < 1 else ""
+    limits.check_size("frames", frame_count(seconds, fps, speed), width * height * 3,
+                      f"shorten {length}, or lower {rate} or {pixels}{faster}")
     if isinstance(plant, MujocoPlant):
         limits.check_size("steps", float(seconds) / plant.dt, 8 * (1 + len(plant.inputs)), f"shorten {length}")
 
@@ -119,9 +162,16 @@ GHOST_TINT = np.array([0.55, 0.75, 1.0])  # a pale blue, whatever the body's own
 
 
 def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None,
-           ghost=False, overlay=True):
+           ghost=False, overlay=True, speed=None):
     """The video frames (H, W, 3) uint8 of a run of ``plant``: the same held input as ``simulate``.
     A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work.
+
+    ``seconds`` is the simulated length; ``speed`` (None: the plant's ``video_speed``) the simulated
+    seconds per second of video: frame j shows the run at j * speed / fps (``frame_steps``), so there are
+    round(seconds / speed * fps) + 1 frames, and 0.5 s of the stepper at 0.1 (slow motion x1/10) play
+    for 5 s at ``fps``. The steps are ``simulate``'s whatever the speed; the overlay states a speed
+    other than 1. An animated plot (a plant that is not MuJoCo's) takes the speed too: it is drawn at
+    fps / speed frames per simulated second, and a speed other than 1 is written in its top-right corner.
 
     ``ghost``: a translucent second body (pale blue, ``GHOST_ALPHA``) driven by the book's ODE
     (``plant.reference``: the design model, from the same x0 with the same inputs; a feedback ``u``
@@ -129,20 +179,27 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     where the book's model is the physics and part where it is not. ``overlay``: the time, the book
     states and the inputs written in the frame's corner (and which body is which with a ghost)."""
     fps, width, height = check_video_args(fps, size, seconds)
+    speed = video_speed(plant, speed)
     seconds = plant.t_final if seconds is None else float(seconds)
-    check_budget(plant, seconds, fps, (width, height))
+    check_budget(plant, seconds, fps, (width, height), speed=speed)
     if ghost and not isinstance(plant, MujocoPlant):
         raise InputError(f"ghost: {plant.name} is integrated by scipy, not MuJoCo: there is no MuJoCo body "
                          f"for the book's ODE to haunt (its video plots the run against the book)")
     if not isinstance(plant, MujocoPlant):
         from . import plot
 
-        n_frames = frame_count(seconds, fps)
+        n_frames = frame_count(seconds, fps, speed)
         if n_frames > plot.MAX_FRAMES:
-            raise InputError(f"seconds * fps = {seconds:g} * {fps:g} gives {n_frames:.6g} frames, more than "
-                             f"{plot.MAX_FRAMES} (an animated plot's frames are held in memory); lower fps "
-                             f"or seconds")
-        return plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps, size=(width, height))
+            what = (f"seconds / speed * fps = {seconds:g} / {speed:g} * {fps:g}" if speed != 1 else
+                    f"seconds * fps = {seconds:g} * {fps:g}")
+            raise InputError(f"{what} gives {n_frames:.6g} frames, more than {plot.MAX_FRAMES} (an animated "
+                             f"plot's frames are held in memory); lower fps or seconds"
+                             + (", or raise speed" if speed < 1 else ""))
+        # animate's frame k shows the time k / its fps: at fps / speed that is k * speed / fps
+        images = plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps / speed, size=(width, height))
+        if overlay and speed != 1:
+            images = [_text_box(image, [speed_label(speed)], right=True) for image in images]
+        return images
     dt = plant.dt
     x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, dt, 0.0)
     with mjwarn.capture():
@@ -171,14 +228,16 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         renderer = mujoco.Renderer(m, height, width)
     except Exception as err:  # the GL backends raise their own types
         raise _gl_error(err) from err
-    n_frames = int(frame_count(seconds, fps))
+    n_frames = int(frame_count(seconds, fps, speed))
+    shown = frame_steps(n_frames, len(t) - 1, dt, fps, speed)
+    # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2
+    decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
     out, k, x, u_k = [], 0, x0, held.first()
     traced: list[tuple[float, np.ndarray]] = []  # (time, point) of plant.trace, one per frame
     with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
         try:
             for j in range(n_frames):
-                target = min(len(t) - 1, int(round(j / fps / dt)))
-                while k < target:
+                while k < shown[j]:
                     u_k, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
                     k += 1
                 plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
@@ -193,7 +252,7 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
                     _add_ghost(plant, m, gd, book.x[k], renderer, d, free)
                 image = renderer.render().copy()
                 if overlay:
-                    image = _overlay(image, plant, t[k], x, u_k, book.x[k] if ghost else None)
+                    image = _overlay(image, plant, t[k], x, u_k, book.x[k] if ghost else None, speed, decimals)
                 out.append(image)
                 if progress:
                     progress(j + 1, n_frames)
@@ -309,9 +368,22 @@ def _add_ghost(plant, m, gd, x, renderer, d=None, free=None) -> None:
         g.emission = 0.2  # lit from within a little: a ghost, not a second solid body
 
 
-def _overlay(image, plant, t, x, u, x_book=None):
-    """The frame with the time, the book states (MuJoCo's, and the book ODE's with a ghost) and the
-    inputs held over the step, in a translucent box in the top-left corner (Pillow)."""
+def _overlay(image, plant, t, x, u, x_book=None, speed=1.0, decimals=2):
+    """The frame with the time (``decimals`` places), the speed when it is not real time
+    (``speed_label``), the book states (MuJoCo's, and the book ODE's with a ghost) and the inputs held
+    over the step, in a translucent box in the top-left corner (Pillow)."""
+    lines = [f"{plant.name}   t = {t:{decimals + 4}.{decimals}f} s"] + ([speed_label(speed)] if speed != 1 else [])
+    lines += [f"{n} = {v: .3g}" + (f"   (book {b: .3g})" if x_book is not None else "")
+              for n, v, b in zip(plant.states, x, x_book if x_book is not None else x)]
+    lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
+    if x_book is not None:
+        lines.append("solid: MuJoCo   pale: the book's ODE")
+    return _text_box(image, lines)
+
+
+def _text_box(image, lines, right=False):
+    """The frame with ``lines`` of text in a translucent white box in its top-left corner (``right``: its
+    top-right corner, free in an animated plot), the text 1/34 of the frame's height (Pillow)."""
     from PIL import Image, ImageDraw, ImageFont
 
     height = image.shape[0]
@@ -320,20 +392,16 @@ def _overlay(image, plant, t, x, u, x_book=None):
         font = ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1: one bitmap size
         font = ImageFont.load_default()
-    lines = [f"{plant.name}   t = {t:6.2f} s"]
-    lines += [f"{n} = {v: .3g}" + (f"   (book {b: .3g})" if x_book is not None else "")
-              for n, v, b in zip(plant.states, x, x_book if x_book is not None else x)]
-    lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
-    if x_book is not None:
-        lines.append("solid: MuJoCo   pale: the book's ODE")
     frame = Image.fromarray(image).convert("RGBA")
     layer = Image.new("RGBA", frame.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
     pad, step = size // 2, round(size * 1.25)
     width = max(draw.textlength(line, font=font) for line in lines)
-    draw.rectangle([0, 0, width + 2 * pad, len(lines) * step + 2 * pad], fill=(255, 255, 255, 170))
+    box_w, box_h = width + 2 * pad, len(lines) * step + 2 * pad
+    x0, y0 = (frame.size[0] - box_w if right else 0), 0
+    draw.rectangle([x0, y0, x0 + box_w, y0 + box_h], fill=(255, 255, 255, 170))
     for i, line in enumerate(lines):
-        draw.text((pad, pad + i * step), line, font=font, fill=(20, 20, 20, 255))
+        draw.text((x0 + pad, y0 + pad + i * step), line, font=font, fill=(20, 20, 20, 255))
     return np.asarray(Image.alpha_composite(frame, layer).convert("RGB"))
 
 

@@ -41,7 +41,8 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     rewritten after each plant, so it always lists the files as they are). Everything is checked before
     any work: the names (UnknownPlantError with the closest), the video arguments, the folder, and the
     page to merge into. Progress goes to ``stream`` (default: sys.stderr). ``ghost``: the MuJoCo videos
-    carry the book's ODE as a translucent second body (dynmodels.render.frames)."""
+    carry the book's ODE as a translucent second body (dynmodels.render.frames). Each video plays at its
+    plant's ``video_speed`` (the stepper's 0.1: its 0.5 s run in slow motion, 5 s at ``fps``)."""
     stream = sys.stderr if stream is None else stream
     merge = plants is not None
     plants = select(plants) if merge else names()
@@ -64,7 +65,9 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         u = cs.input(plant.grid(length)) if plant.inputs else None
         print(f"[{i}/{len(plants)}] {name}: rendering", file=stream, flush=True)
         mujoco_plant = isinstance(plant, MujocoPlant)  # a ghost of the book's ODE over MuJoCo's run
-        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant)
+        # at the plant's speed: the stepper's 0.5 s run in slow motion x1/10, a 5 s video
+        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant,
+                               speed=render.video_speed(plant))
         render.write(out / f"{name}.mp4", images, fps)
         poster = images[len(images) // 2]
         with atomic_path(out / f"{name}.png") as tmp:
@@ -118,8 +121,11 @@ def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder"
     an even size), the folder (not a file, on a writable file system with room for the gallery)."""
     fps, width, height = render.check_video_args(fps, size, seconds)
     render.check_even(width, height, ".mp4", gif=False)
-    frames = render.frame_count(seconds, fps)
-    estimate = len(plants) * (render.estimate_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE)
+    estimate = 0.0
+    for name in plants:  # each video as long as the plant's run at its speed (the stepper's: x1/10)
+        cls = plant_class(name)
+        frames = render.frame_count(min(cls.t_final, seconds), fps, render.video_speed(cls))
+        estimate += render.estimate_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE
     out = check_folder(out, estimate, field=field)
     try:
         out.mkdir(parents=True, exist_ok=True)

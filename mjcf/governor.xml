@@ -23,34 +23,59 @@
 
   <default>
     <geom contype="0" conaffinity="0" material="neutral"/>
+    <!-- every geom is drawing only: inertiafromgeom is false, so the masses are the <inertial>s (the book's
+         point masses) and the flywheel is the spindle's armature, whatever the geoms' sizes -->
     <default class="arm">
       <!-- damping: the hinge friction b -->
       <joint type="hinge" damping="5"/>
-      <geom type="capsule" size="0.02" material="steel"/>
+      <geom type="capsule" size="0.035" material="steel"/>
     </default>
     <default class="ball">
-      <geom type="sphere" size="0.1" material="brass"/>
+      <geom type="sphere" size="0.13" material="brass"/>
+    </default>
+    <default class="flywheel">
+      <geom material="iron"/>
+      <default class="rib">
+        <geom type="capsule" size="0.03" material="steel"/>
+      </default>
     </default>
   </default>
 
   <asset>
     <material name="steel" rgba="0.6 0.6 0.6 1"/>
     <material name="brass" rgba="0.8 0.6 0.2 1"/>
+    <material name="iron" rgba="0.36 0.33 0.38 1"/>
   </asset>
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -1.8" size="4 4 0.1" material="grid"/>
     <camera name="front" pos="0 -5 -0.3" xyaxes="1 0 0 0 0.05 1"/>
-    <camera name="close" pos="1.5 -2.5 0.2" xyaxes="0.85 0.5 0 -0.1 0.2 1"/>
-    <light name="key" pos="0 -4 3" dir="0 1 -0.6"/>
-    <geom name="column" type="cylinder" pos="0 0 -0.9" size="0.03 0.9"/>
+    <!-- close (the videos'): from 3.25 m, 25 degrees right of the front and 20 above the spindle's middle
+         (0 0 -0.7), fovy 35: the arms, balls, spindle and flywheel fill a 640x480 frame -->
+    <camera name="close" pos="1.291 -2.768 0.4116" xyaxes="0.9063 0.4226 0 -0.1445 0.31 0.9397" fovy="35"/>
+    <!-- from the front right, on the camera's side, 28 degrees up, at the spindle's middle: the arms'
+         shadows fall behind the flywheel onto the floor; a cone of 25 degrees, just wider than the
+         machine, spends the shadow map on it -->
+    <light name="key" pos="2.5 -4.5 2.2" dir="-0.4266 0.7679 -0.4778" cutoff="25"/>
+    <!-- the fixed pedestal, from the floor to the flywheel's bearing -->
+    <geom name="column" type="cylinder" pos="0 0 -1.54" size="0.09 0.26" material="dark"/>
     <body name="spindle">
       <!-- armature = I / N^2 = 5000 / 0.6^2: the flywheel seen through the gear -->
       <joint name="spindle" type="hinge" axis="0 0 1" armature="13888.888888888889"/>
       <!-- the spindle itself is a book point mass, 0.4 m (1 um)^2 = 4e-13 for m = 1 kg
            (dynmodels.plant.point_inertia) -->
       <inertial pos="0 0 0" mass="1" diaginertia="4e-13 4e-13 4e-13"/>
-      <geom name="spindle" type="cylinder" pos="0 0 0.1" size="0.04 0.1"/>
+      <geom name="spindle" type="cylinder" fromto="0 0 -1.28 0 0 0.2" size="0.04"/>
+      <geom name="head" type="cylinder" size="0.07 0.05"/>
+      <!-- the flywheel, drawn on the spindle: the model's flywheel is the spindle's armature I / N^2 (the
+           flywheel seen through the gear), so it turns with the spindle, at N omega. A disc, its rim 0.81 m
+           in radius, with a steel hub and ribs across its top face every 60 degrees (0.72 (cos 60, sin 60)
+           = (0.36, 0.6235)) that show it turning -->
+      <geom name="rim" class="flywheel" type="cylinder" pos="0 0 -1.2" size="0.81 0.06"/>
+      <geom name="hub" class="rib" type="cylinder" pos="0 0 -1.2" size="0.12 0.1"/>
+      <geom name="rib1" class="rib" fromto="-0.72 0 -1.14 0.72 0 -1.14"/>
+      <geom name="rib2" class="rib" fromto="-0.36 -0.6235 -1.14 0.36 0.6235 -1.14"/>
+      <geom name="rib3" class="rib" fromto="-0.36 0.6235 -1.14 0.36 -0.6235 -1.14"/>
       <!-- axis +y swings this weight toward -x, axis -y the other toward +x: both phi > 0 outward -->
       <body name="arm1">
         <joint name="arm1" class="arm" axis="0 1 0"/>

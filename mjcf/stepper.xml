@@ -28,13 +28,36 @@
            0.5 0.5 0.5 1, the grey of no current (which a pole without a material shows at rest) -->
       <geom type="box"/>
     </default>
+    <!-- the rotor's permanent magnet, R_t = 5 pole pairs round its rim: visual only (inertiafromgeom is
+         false: the rotor's inertia is its <inertial>). South poles at the rotor angles 2 pi k / R_t, north
+         poles between: a positive current in phase a alone (the pole a1 red, a2 blue) holds the rotor at
+         theta = 0 with a south pole under a1 and a north pole under a2, unlike colours facing, as magnets
+         attract -->
+    <default class="magnet">
+      <geom type="box" size="0.0022 0.0027 0.0075"/>
+      <default class="north">
+        <geom material="north"/>
+      </default>
+      <default class="south">
+        <geom material="south"/>
+      </default>
+    </default>
   </default>
+
+  <asset>
+    <material name="north" rgba="0.85 0.22 0.22 1"/>
+    <material name="south" rgba="0.22 0.38 0.85 1"/>
+  </asset>
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -0.025" size="0.2 0.2 0.01" material="grid"/>
-    <camera name="top" pos="0 0 0.12" xyaxes="1 0 0 0 1 0"/>
+    <!-- top: the stator (radius 0.03) fills three quarters of a 640x480 frame's height, a little right
+         of and below its middle, clear of the video's text box in the top-left corner -->
+    <camera name="top" pos="-0.006 0.002 0.09" xyaxes="1 0 0 0 1 0"/>
     <camera name="angle" pos="0 -0.09 0.08" xyaxes="1 0 0 0 0.65 0.75"/>
-    <light name="key" pos="0 -0.3 0.3" dir="0 1 -1"/>
+    <!-- nearly overhead, in a narrow cone: the shadows fall just beside the parts and stay sharp; dimmer
+         than the default, which with the headlight would wash the colours out from straight above -->
+    <light name="key" pos="0 -0.04 0.3" dir="0 0.13 -1" cutoff="15" diffuse="0.4 0.4 0.4" specular="0.1 0.1 0.1"/>
     <geom name="stator" type="cylinder" pos="0 0 -0.012" size="0.03 0.01" material="dark"/>
     <!-- stator poles: dynmodels.render colours each phase's pair by its current (red +, blue -) -->
     <geom name="pole_a1" class="pole" pos="0.024 0 0" size="0.005 0.006 0.008"/>
@@ -47,6 +70,13 @@
       <inertial pos="0 0 0" mass="0.02" diaginertia="1e-6 1e-6 1e-6"/>
       <geom name="rotor" type="cylinder" size="0.015 0.008" material="self"/>
       <geom name="pointer" type="box" pos="0.012 0 0.009" size="0.006 0.0015 0.001" material="effector"/>
+      <!-- the magnet's poles, a south and a north 36 degrees (pi / R_t) apart, the south at 0 under the
+           pointer, repeated every 72 degrees (2 pi / R_t = 1.25664): (0.0165, 0) and 0.0165 (cos 36, sin 36)
+           = (0.013349, 0.009698), turned by 36 degrees = 0.628319 -->
+      <replicate count="5" euler="0 0 1.25664">
+        <geom name="south" class="south" pos="0.0165 0 0"/>
+        <geom name="north" class="north" pos="0.013349 0.009698 0" euler="0 0 0.628319"/>
+      </replicate>
     </body>
   </worldbody>
 

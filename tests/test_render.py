@@ -188,3 +188,120 @@ def test_every_mp4_is_h264_yuv420p(tmp_path):
         images = render.frames(dynmodels.load(name), seconds=0.4, fps=5, size=(64, 48))
         stream = _stream(render.write(tmp_path / f"{name}.mp4", images, 5))
         assert "h264" in stream and "yuv420p" in stream and "64x48" in stream, stream
+
+
+# --- slow motion (issue 11): ``speed`` simulated seconds per second of video -------------------------------
+
+def test_a_slowed_video_has_seconds_over_speed_times_fps_frames_at_the_instants_j_speed_over_fps():
+    """Pendulum at speed 0.5 and 10 fps: round(1 / 0.5 * 10) + 1 = 21 frames, frame j the run at
+    j * 0.5 / 10 = j / 20 s, so the overlay-free frames are exactly those of the real-time video at 20 fps
+    (the same steps of the same run: slow motion changes only which instants become frames)."""
+    p = dynmodels.load("pendulum")
+    kw = dict(x0=[1.0, 0.0], seconds=1.0, size=(96, 72), overlay=False)
+    slowed = render.frames(p, fps=10, speed=0.5, **kw)
+    real_time = render.frames(p, fps=20, speed=1.0, **kw)
+    assert len(slowed) == round(1.0 / 0.5 * 10) + 1 == 21 == render.frame_count(1.0, 10, 0.5)
+    assert all(np.array_equal(a, b) for a, b in zip(slowed, real_time, strict=True))
+    assert not np.array_equal(slowed[0], slowed[10])  # it swings: the comparison sees the instant
+    assert len(render.frames(p, fps=10, **kw)) == 11  # the pendulum's own speed: real time
+
+
+def test_frame_steps_sample_simulates_grid_at_j_speed_over_fps():
+    """The stepper's 0.5 s at 30 fps in slow motion x1/10: 151 frames, frame j at the grid point of simulate
+    nearest j * 0.1 / 30 s, the last at the run's end; at speed 1 the same steps as always (j / fps / dt)."""
+    p = dynmodels.load("stepper")
+    assert p.video_speed == 0.1
+    t = p.grid(0.5)
+    n = int(render.frame_count(0.5, 30, p.video_speed))
+    steps = render.frame_steps(n, len(t) - 1, p.dt, 30, p.video_speed)
+    assert n == 151 and steps[0] == 0 and steps[-1] == len(t) - 1
+    np.testing.assert_allclose(t[steps], np.arange(n) * 0.1 / 30, rtol=0, atol=p.dt / 2 + 1e-12)
+    run = p.simulate(x0=[0.1, 20.0, 0.3, -0.2], t_final=0.5)
+    assert abs(run.t[steps[75]] - 0.25) < 1e-12  # frame 75 of the video, 2.5 s in, shows t = 0.25 s
+    real = render.frame_steps(31, 100, 0.01, 30.0)
+    assert real.tolist() == [min(100, int(round(j / 30.0 / 0.01))) for j in range(31)]
+
+
+def test_the_overlay_says_the_slow_motion():
+    assert render.speed_label(0.1) == "slow motion x1/10" and render.speed_label(0.25) == "slow motion x1/4"
+    assert render.speed_label(0.3) == "slow motion x0.3" and render.speed_label(2) == "fast motion x2"
+    assert render.speed_label(1.0) == ""
+    p = dynmodels.load("pendulum")
+    size = (320, 240)
+    slowed = render.frames(p, x0=[1.0, 0.0], seconds=0.1, fps=10, speed=0.5, size=size)
+    real_time = render.frames(p, x0=[1.0, 0.0], seconds=0.1, fps=20, size=size)
+    box = (slice(0, size[1] // 2), slice(0, size[0] // 2))
+    rest = np.ones(slowed[0].shape[:2], bool)
+    rest[box] = False
+    for a, b in zip(slowed, real_time, strict=True):
+        assert np.any(a[box] != b[box])  # the extra line "slow motion x1/2" in the text box ...
+        assert np.array_equal(a[rest], b[rest])  # ... and nothing else differs
+
+
+def test_an_animated_plot_takes_the_speed_and_says_it():
+    """two_tank (scipy: its video is dynmodels.plot.animate) at speed 0.5: drawn at 2 * fps frames per
+    simulated second, the same frames as a real-time plot at 2 * fps but for the label in the top-right
+    corner."""
+    p = dynmodels.load("two_tank")
+    kw = dict(seconds=2.0, size=(320, 240))
+    slowed = render.frames(p, fps=2, speed=0.5, **kw)
+    real_time = render.frames(p, fps=4, **kw)
+    assert len(slowed) == round(2.0 / 0.5 * 2) + 1 == len(real_time) == 9
+    corner = (slice(0, 240 // 8), slice(320 // 2, None))
+    rest = np.ones((240, 320), bool)
+    rest[corner] = False
+    assert np.any(slowed[4][corner] != real_time[4][corner])
+    assert all(np.array_equal(a[rest], b[rest]) for a, b in zip(slowed, real_time))
+    assert np.array_equal(render.frames(p, fps=2, speed=0.5, overlay=False, **kw)[4], real_time[4])
+
+
+@pytest.mark.parametrize("speed", [0, -1, float("nan"), float("inf"), "fast", True])
+def test_a_bad_speed_is_refused_before_any_work(speed):
+    with pytest.raises(dynmodels.InputError, match=r"^speed \(simulated seconds per second of video\) must be "
+                                                   r"a finite number > 0"):
+        render.frames(dynmodels.load("pendulum"), seconds=0.1, speed=speed)
+
+
+def test_the_frame_budget_counts_the_slowed_frames(monkeypatch):
+    from dynmodels import limits
+
+    p = dynmodels.load("pendulum")
+    monkeypatch.setenv(limits.ENV, "1e6")  # 11 frames of 160x120 (0.63 MB) fit; slowed x1/2, 21 do not
+    assert len(render.frames(p, seconds=1.0, fps=10, size=(160, 120))) == 11
+    with pytest.raises(dynmodels.InputError, match=r"21 frames .* shorten seconds, or lower fps or size, or raise "
+                                                   r"speed"):
+        render.frames(p, seconds=1.0, fps=10, size=(160, 120), speed=0.5)
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
+def test_cli_speed_must_be_positive_and_finite(tmp_path, capsys, value):
+    assert cli.main(["render", "pendulum", "--speed", value, "-o", str(tmp_path / "p.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"dynmodels render: error: --speed must be a finite number > 0, got '{value}'\n"
+    assert os.listdir(tmp_path) == []
+
+
+def test_cli_render_in_slow_motion(tmp_path, capsys):
+    import mediapy
+
+    out = tmp_path / "slow.mp4"
+    assert cli.main(["render", "pendulum", "--seconds", "0.5", "--fps", "10", "--size", "64x48", "--speed",
+                     "0.25", "-o", str(out)]) == 0
+    assert "21 frames at 10 fps (slow motion x1/4)" in capsys.readouterr().out  # round(0.5 / 0.25 * 10) + 1
+    assert len(mediapy.read_video(out)) == 21
+    assert cli.main(["render", "stepper", "--seconds", "0.05", "--fps", "10", "--size", "64x48",
+                     "-o", str(tmp_path / "st.mp4")]) == 0
+    assert "6 frames at 10 fps (slow motion x1/10)" in capsys.readouterr().out  # the stepper's own speed
+
+
+def test_the_tour_plays_each_video_at_its_plants_speed(tmp_path, monkeypatch):
+    """A plant's ``video_speed`` sets its gallery video's length: the pendulum at 0.5 (patched here) gets
+    round(1 / 0.5 * 5) + 1 = 11 frames for its 1 s run at 5 fps, not 6."""
+    import mediapy
+
+    from dynmodels import tour
+    from dynmodels.plants import plant_class
+
+    monkeypatch.setattr(plant_class("pendulum"), "video_speed", 0.5)
+    assert tour.run(tmp_path, plants=["pendulum"], fps=5.0, size=(64, 48), seconds=1.0) == 0
+    assert len(mediapy.read_video(tmp_path / "pendulum.mp4")) == 11

@@ -161,6 +161,27 @@ class Governor(MujocoPlant):
         return (0.5 * (p["I"] + 2 * p["m"] * p["N"] ** 2 * np.sin(phi) ** 2) * omega**2 + p["m"] * w**2
                 - 2 * p["m"] * p["g"] * np.cos(phi))
 
+    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    link_radius = 0.06  # the arrow 3 cm wide, as the flywheel's spokes
+    arrow_length = 0.8  # m, the arrow at the check box's full dtau (2000 N m)
+
+    def links(self, model, data):
+        """The load step dtau where it acts: on the flywheel ((1.36), I omega_dot = tau_1 - tau_l, and dtau
+        adds to the load tau_l), as an arrow tangent to the flywheel's rim against the direction the engine
+        turns it (+z) for dtau > 0, a brake; ``arrow_length`` at the check box's full dtau. It sits on the
+        rim's point nearest the video's camera, fixed there while the wheel turns: across that camera's view.
+        (The model's flywheel is the spindle's armature; the drawn one turns with the spindle.)"""
+        rim = model.geom("rim").id
+        centre = data.geom_xpos[rim]  # on the spindle's axis
+        camera = data.cam_xpos[model.camera(self.video_camera).id]
+        bearing = np.arctan2(camera[1] - centre[1], camera[0] - centre[0])
+        radial = np.array([np.cos(bearing), np.sin(bearing), 0.0])
+        outer = model.geom_size[rim].max()  # a mesh geom's size: its box's half-sides, the largest the rim's radius
+        point = centre + (outer + 0.5 * self.link_radius) * radial
+        brake = -np.cross((0.0, 0.0, 1.0), radial)  # against the rim's motion when the spindle turns +z
+        dtau = data.ctrl[model.actuator("dtau").id]
+        return [self.input_arrow(point, brake, dtau, GovernorCheck.input_box[0], self.arrow_length)]
+
     def equilibrium(self):
         """(phi_0, 0, omega_0) from kappa cos(phi_0) = tau and N^2 omega_0^2 cos(phi_0) = g."""
         p = self.params

@@ -45,7 +45,9 @@ computes the phase's torque, -K_b i_a sin(R_t theta) or K_b i_b cos(R_t theta), 
 from L di/dt = v - R i + e with the back emf e = K_b omega sin(R_t theta) (phase a) or
 -K_b omega cos(R_t theta) (phase b). ``edit_spec`` writes R, L, K_b and R_t into both configs. State map:
 qpos = theta, qvel = omega, act = (i_a, i_b). For renders, ``decorate`` colours the stator poles by their
-phase currents (red +, blue -; full colour at 12 V / R).
+phase currents (red +, blue -; full colour at 12 V / R); the rotor's rim shows its magnet's R_t pole pairs
+(massless visual geoms, south blue and north red: phase a alone holds a south pole under the red a1, unlike
+colours facing), and videos play in slow motion x1/10 (``video_speed``).
 
 Since |e| <= K_b |omega|, a phase current never exceeds the larger of |i(0)| and the largest
 (|v| + K_b |omega|) / R so far; ``check_run`` raises SimulationError for a run beyond that bound by 1 %
@@ -106,6 +108,9 @@ class Stepper(MujocoPlant):
     presets = {"lossless": {"R": 0.0, "B": 0.0}}
     uses_plugins = True
     t_final = 0.5
+    # videos in slow motion x1/10: the 0.5 s check run plays for 5 s, and at 30 fps the rotor (about
+    # 25 rad/s) turns 5 degrees a frame and the field (20 Hz electrical) 24 electrical degrees
+    video_speed = 0.1
     default_x0 = (0.0, 0.0, 0.0, 0.0)
 
     @property
