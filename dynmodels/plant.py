@@ -343,6 +343,14 @@ class MujocoPlant(Plant):
         point, direction = np.asarray(point, float), np.asarray(direction, float)
         return ("arrow", point, point + direction * (length * float(value) / float(full)))
 
+    def ghost_state(self, x, data, free) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(qpos, qvel, act) at which a video draws the ghost of the book state ``x`` over MuJoCo's run
+        ``data``: ``to_mujoco(x)``, with the positions the book state does not set (``free``, a bool mask
+        from ``dynmodels.render.free_coordinates``) taken from the run, so the ghost travels with it. A
+        plant whose book state is relative to something the run moves (the quarter car's road) adds it."""
+        qpos, qvel, act = self.to_mujoco(x)
+        return np.where(free, data.qpos, qpos), qvel, act
+
     def trace(self, model, data):
         """A world point (3,) the video records at every frame and draws as a line through the recorded
         points (the vehicle's driven path), or None (the default: no trace). Each recorded point moves by

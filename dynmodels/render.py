@@ -299,8 +299,8 @@ def _draw_links(scene, links, scale: float) -> None:
         if isinstance(kind, tuple):  # ("rod", radius, rgba)
             add(capsule, kind[2], p1, p2, kind[1])
         elif kind == "arrow":
-            if length >= ARROW_MIN:
-                add(mujoco.mjtGeom.mjGEOM_ARROW, LINK_RGBA["arrow"], p1, p2, 0.5 * scale)
+            if length >= ARROW_MIN:  # MuJoCo draws an arrow geom of size[2] L only L/2 long: aim it twice as far
+                add(mujoco.mjtGeom.mjGEOM_ARROW, LINK_RGBA["arrow"], p1, p1 + 2 * axis, 0.5 * scale)
         elif kind == "spring":
             e = axis / length
             n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
@@ -352,9 +352,10 @@ def _add_ghost(plant, m, gd, x, renderer, d=None, free=None) -> None:
     """The moving geoms of ``m`` at the book state ``x``, added to the renderer's scene, pale and
     translucent (mjv_addGeoms: MuJoCo's own geometry, so the ghost is the same body). The positions the
     book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the run."""
-    set_state(plant, gd, x, np.zeros(m.nu))
-    if d is not None and free is not None and free.any():
-        gd.qpos[free] = d.qpos[free]
+    if d is None:
+        set_state(plant, gd, x, np.zeros(m.nu))
+    else:
+        gd.qpos[:], gd.qvel[:], gd.act[:] = plant.ghost_state(x, d, np.zeros(m.nq, bool) if free is None else free)
     mujoco.mj_kinematics(m, gd)
     scene = renderer.scene
     first = scene.ngeom

@@ -272,3 +272,29 @@ def test_machine_tool_drawing_geoms_carry_nothing():
             mujoco.mj_step(m, d)
         runs.append(np.r_[d.qpos, d.qvel])
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_a_drawn_arrow_is_as_long_as_a_rod_between_the_same_points():
+    """In the rendered image, an "arrow" link spans what a ("rod") link between the same two points does
+    (MuJoCo draws an arrow geom half as long as its size says; render makes up for it)."""
+    p = dynmodels.load("pendulum")
+    m = p.model
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    cam = mujoco.MjvCamera()
+    cam.type, cam.lookat[:], cam.distance, cam.azimuth, cam.elevation = mujoco.mjtCamera.mjCAMERA_FREE, \
+        (0.5, 0, 1.5), 2.5, 90.0, 0.0  # looking along +y at the x-z plane
+    spans = []
+    with mujoco.Renderer(m, 240, 320) as r:
+        for kind in ("arrow", ("rod", 0.01, (0.95, 0.35, 0.1, 1.0))):
+            r.update_scene(d, camera=cam)
+            r.scene.ngeom = 0  # only the link
+            render._draw_links(r.scene, [(kind, (0.0, -0.5, 1.5), (1.0, -0.5, 1.5))], 0.03)
+            image = r.render().astype(int)
+            orange = (image[..., 0] > 150) & (image[..., 1] < 140) & (image[..., 2] < 90)
+            cols = np.flatnonzero(orange.any(axis=0))
+            spans.append(cols[-1] - cols[0])
+    arrow, rod = spans
+    # 10 %: the rod's round caps add its radius at both ends and the arrow's pointed tip shades below the
+    # colour threshold; an arrow drawn half as long misses by 50 %
+    assert rod > 100 and abs(arrow - rod) <= 0.1 * rod, spans

@@ -40,6 +40,29 @@ def test_the_ghost_is_the_models_own_moving_geometry_translucent():
         assert rgba_g[3] == pytest.approx(render.GHOST_ALPHA)
 
 
+def test_the_quarter_cars_ghost_stands_on_mujocos_road():
+    """Its book state is relative to the road (z_u - z_r): with the road up 15 cm, the ghost of MuJoCo's
+    own book state is where MuJoCo's body is, not 15 cm below it."""
+    p = dynmodels.load("quarter_car")
+    m = p.model
+    d, gd = mujoco.MjData(m), mujoco.MjData(m)
+    x = np.array([0.01, 0.2, -0.004, 0.1])
+    sim.set_state(p, d, x, np.zeros(m.nu))
+    d.act[0] = 0.15  # z_r
+    d.qpos[0] += 0.15  # z_u = x3 + z_r: the same book state on a raised road
+    mujoco.mj_forward(m, d)
+    np.testing.assert_allclose(p.from_mujoco(d.qpos, d.qvel, d.act), x, atol=1e-15)
+    with mujoco.Renderer(m, *SIZE[::-1]) as r:
+        r.update_scene(d)
+        before = r.scene.ngeom
+        render._add_ghost(p, m, gd, x, r, d, render.free_coordinates(p, x))
+        geoms = [r.scene.geoms[i] for i in range(r.scene.ngeom)]
+    solid = [np.array(g.pos) for g in geoms[:before] if g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC]
+    ghost = [np.array(g.pos) for g in geoms[before:]]
+    assert len(ghost) == len(solid) > 0
+    np.testing.assert_allclose(ghost, solid, atol=1e-12)
+
+
 def test_the_ghost_travels_with_the_run_where_the_book_state_says_nothing():
     assert list(render.free_coordinates(dynmodels.load("vehicle"), np.zeros(4))) == [True, False, False]
     assert not render.free_coordinates(dynmodels.load("pendulum"), np.zeros(2)).any()

@@ -144,6 +144,14 @@ class QuarterCar(MujocoPlant):
                 self.input_arrow((x_w, ya, top), down, f_a, box[0], long_f),  # and -F_a on m_u
                 self.input_arrow((x_w, y, z_r), up, d, box[1], long_d)]  # the road's velocity, up
 
+    def ghost_state(self, x, data, free):
+        """The book state is relative to the road (x3 = z_u - z_r): the ghost stands on MuJoCo's road,
+        z_u = x3 + z_r, the road height being the same input's in both runs (act = z_r = the integral of d)."""
+        qpos, qvel, act = super().ghost_state(x, data, free)
+        z_r = data.act[0]
+        qpos[0] += z_r
+        return qpos, qvel, np.array(data.act)
+
     def trace(self, model, data):
         """The road under the tyre, recorded each frame: its height z_r (the road band's top; the point is
         its centre line), drifting back at ``road_speed``."""
