@@ -70,13 +70,28 @@
       <inertial pos="0 0 0" mass="0.02" diaginertia="1e-6 1e-6 1e-6"/>
       <geom name="rotor" type="cylinder" size="0.015 0.008" material="self"/>
       <geom name="pointer" type="box" pos="0.012 0 0.009" size="0.006 0.0015 0.001" material="effector"/>
-      <!-- the magnet's poles, a south and a north 36 degrees (pi / R_t) apart, the south at 0 under the
-           pointer, repeated every 72 degrees (2 pi / R_t = 1.25664): (0.0165, 0) and 0.0165 (cos 36, sin 36)
-           = (0.013349, 0.009698), turned by 36 degrees = 0.628319 -->
-      <replicate count="5" euler="0 0 1.25664">
-        <geom name="south" class="south" pos="0.0165 0 0"/>
-        <geom name="north" class="north" pos="0.013349 0.009698 0" euler="0 0 0.628319"/>
-      </replicate>
+      <!-- the magnet's poles, south and north in turn every 36 degrees (pi / R_t), the south at 0 under
+           the pointer: at angle a = k pi / 5, pos = 0.0165 (cos a, sin a), euler = (0, 0, a); written out
+           (dm_control's MJCF parser has no replicate) -->
+      <geom name="south0" class="south" pos="0.0165 0 0"/>
+      <!-- 36 degrees -->
+      <geom name="north0" class="north" pos="0.013349 0.009698 0" euler="0 0 0.628319"/>
+      <!-- 72 degrees -->
+      <geom name="south1" class="south" pos="0.005099 0.015692 0" euler="0 0 1.256637"/>
+      <!-- 108 degrees -->
+      <geom name="north1" class="north" pos="-0.005099 0.015692 0" euler="0 0 1.884956"/>
+      <!-- 144 degrees -->
+      <geom name="south2" class="south" pos="-0.013349 0.009698 0" euler="0 0 2.513274"/>
+      <!-- 180 degrees -->
+      <geom name="north2" class="north" pos="-0.0165 0 0" euler="0 0 3.141593"/>
+      <!-- 216 degrees -->
+      <geom name="south3" class="south" pos="-0.013349 -0.009698 0" euler="0 0 3.769911"/>
+      <!-- 252 degrees -->
+      <geom name="north3" class="north" pos="-0.005099 -0.015692 0" euler="0 0 4.398230"/>
+      <!-- 288 degrees -->
+      <geom name="south4" class="south" pos="0.005099 -0.015692 0" euler="0 0 5.026548"/>
+      <!-- 324 degrees -->
+      <geom name="north4" class="north" pos="0.013349 -0.009698 0" euler="0 0 5.654867"/>
     </body>
   </worldbody>
 
