@@ -164,9 +164,44 @@ class Governor(MujocoPlant):
     # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
     link_radius = 0.06  # the arrow 3 cm wide, as the flywheel's spokes
     arrow_length = 0.8  # m, the arrow at the check box's full dtau (2000 N m)
+    # The linkage and valve (``links``), in metres in the vertical plane through the spindle's axis towards
+    # the video camera's right (r out from the axis, z up from the arms' hinge). The links pin at the arms'
+    # middles and are as long (a rhombus): the sleeve's top is 2 (L/2) cos(phi) below the hinge.
+    link_at = 0.5  # where the links pin, a fraction of the arm's length from the hinge
+    sleeve_length = 0.2  # its top collar on the links, its bottom one in the lever's fork: the lever below the balls
+    sleeve_radius = 0.055  # over the spindle's 0.04
+    fulcrum = (0.92, -1.0)  # (r, z): on a post just outside the flywheel's rim (0.81)
+    valve_r = 1.16  # the lever's valve end: its travel is (1.16 - 0.92) / 0.92 of the sleeve's
+    valve_rod = 0.4  # from the lever's end down to the gate's centre line
+    gate_half_width = 0.09
+    plate_radius = 0.03  # the gate's and the seat's half-thickness
+
+    def valve_travel(self, arm_length: float = 1.0) -> float:
+        """The valve's opening at cos(phi) = 1: the sleeve's travel 2 a (a = ``link_at`` L) times the lever's
+        ratio (r_v - r_f) / r_f; 0.261 m for the 1 m arms (``links``)."""
+        r_f = self.fulcrum[0]
+        return 2 * self.link_at * arm_length * (self.valve_r - r_f) / r_f
 
     def links(self, model, data):
-        """The load step dtau where it acts: on the flywheel ((1.36), I omega_dot = tau_1 - tau_l, and dtau
+        """What the video draws besides the MJCF's geoms: the linkage, the valve and the load arrow.
+
+        The linkage and valve (Section 1.7.1, Figs. 1.4, 1.10): the arm angle phi sets the steam valve,
+        tau_1 = tau_d + kappa (cos(phi) - cos(phi_0)) (1.37), so that the flywheel's net torque is
+        kappa cos(phi) - tau (1.38). Two links run from the arms' middles (``link_at``, read from the arms'
+        hinges and balls in ``data``) to a sleeve on the spindle; as long as the half-arms, they hold its
+        top at 2 a cos(phi) below the hinge (a = L/2), found from each link's end on the arm (their mean
+        where the arms differ): the sleeve rises as the arms swing out. A lever forked on its bottom collar
+        turns about a fulcrum on a post outside the flywheel (``fulcrum``) and lowers its far end as the
+        sleeve rises; that end carries the gate of a lift valve beside the flywheel, between two guides, over
+        a fixed seat on the steam pipe. The gap between the seat and the gate is the lever's ratio times the
+        sleeve's depth below the hinge, so opening = ``valve_travel`` cos(phi) = (0.261 m / kappa) kappa
+        cos(phi): the throttle term of (1.38), 0.184 m at phi_0 = 45 deg, shut with the arms horizontal
+        (past that, outside the check box's |phi| <= 1.4, the gate would pass the seat: the equations'
+        negative kappa cos(phi) has no valve). With kappa = 0 (the preset coasting) the valve still moves
+        but passes no torque. Colours: the model's materials, steel for the moving linkage, dark for the
+        fixed posts and the valve's body, effector for the gate (what the eye follows).
+
+        The load step dtau where it acts: on the flywheel ((1.36), I omega_dot = tau_1 - tau_l, and dtau
         adds to the load tau_l), as an arrow tangent to the flywheel's rim against the direction the engine
         turns it (+z) for dtau > 0, a brake; ``arrow_length`` at the check box's full dtau. It sits on the
         rim's point nearest the video's camera, fixed there while the wheel turns: across that camera's view.
@@ -180,7 +215,74 @@ class Governor(MujocoPlant):
         point = centre + (outer + 0.5 * self.link_radius) * radial
         brake = -np.cross((0.0, 0.0, 1.0), radial)  # against the rim's motion when the spindle turns +z
         dtau = data.ctrl[model.actuator("dtau").id]
-        return [self.input_arrow(point, brake, dtau, GovernorCheck.input_box[0], self.arrow_length)]
+        arrow = self.input_arrow(point, brake, dtau, GovernorCheck.input_box[0], self.arrow_length)
+        return [link for part in self.linkage(model, data).values() for link in part] + [arrow]
+
+    def linkage(self, model, data) -> dict[str, list]:
+        """The links, sleeve, lever and valve that ``links`` draws, from the arms' positions in ``data``, by
+        part: "links" (one a side, from its pin on the arm to the sleeve's top), "sleeve" (the sleeve, then its
+        top collar's rods, then its bottom one's), "lever" (from the sleeve's bottom to its valve end),
+        "fulcrum" (its post and pin), "valve rod", "gate", "seat", "valve body" (the steam pipe, the bonnet,
+        the guides): lists of ``links`` entries."""
+        steel, dark, effector = (model.mat_rgba[model.material(n).id].copy() for n in ("steel", "dark", "effector"))
+        spindle = model.body("spindle").id
+        hinge = data.xpos[spindle]  # the arms' hinges, on the spindle's axis
+        axis = data.xmat[spindle].reshape(3, 3)[:, 2]
+        # the lever's plane: the video camera's right, square to the axis, so the lever is seen side on
+        right = data.cam_xmat[model.camera(self.video_camera).id].reshape(3, 3)[:, 0]
+        out = right - (right @ axis) * axis
+        out /= np.linalg.norm(out)
+        depths, pins = [], []
+        for k in (1, 2):
+            root, ball = data.xpos[model.body(f"arm{k}").id], data.geom_xpos[model.geom(f"ball{k}").id]
+            pin = root + self.link_at * (ball - root)  # the link's end on the arm
+            arm = np.linalg.norm(ball - root)  # L, 1 m
+            length = self.link_at * arm  # the link, as long as the half-arm
+            along = (pin - hinge) @ axis
+            aside = np.linalg.norm(pin - hinge - along * axis)
+            depths.append(along - np.sqrt(max(length**2 - aside**2, 0.0)))  # its other end, on the axis below
+            pins.append(pin)
+        top = hinge + np.mean(depths) * axis  # the sleeve's top collar, where the links meet it
+        bottom = top - self.sleeve_length * axis  # its bottom collar, in the lever's fork
+        rod, thin = ("rod", 0.025, steel), ("rod", 0.02, steel)
+        normal = np.cross(axis, out)  # across the lever's plane
+        drawn = {"links": [(thin, pin, top) for pin in pins],
+                 "sleeve": [(("rod", self.sleeve_radius, steel), top, bottom)]
+                 + self._ring(top, out, normal, steel) + self._ring(bottom, out, normal, steel)}
+        # the lever: straight through the fulcrum, so its end's height is linear in the sleeve's
+        r_f, z_f = self.fulcrum
+        z_bottom = (bottom - hinge) @ axis
+        z_end = z_f + (z_f - z_bottom) * (self.valve_r - r_f) / r_f
+        fulcrum = hinge + r_f * out + z_f * axis
+        end = hinge + self.valve_r * out + z_end * axis
+        floor = data.geom_xpos[model.geom("floor").id]
+        ground = lambda p: p - ((p - floor) @ axis) * axis  # noqa: E731  (the floor under p)
+        drawn["lever"] = [(rod, bottom, end)]
+        drawn["fulcrum"] = [(("rod", 0.03, dark), ground(fulcrum), fulcrum - 0.03 * axis),
+                            (("rod", 0.04, dark), fulcrum - 0.06 * normal, fulcrum + 0.06 * normal)]
+        # the valve, a lift valve: steam from the pipe below passes the gap between the seat and the gate, which
+        # hangs on its rod from the lever's end; the seat where the sleeve at the hinge (cos(phi) = 0) shuts it
+        z_shut = z_f + (z_f + self.sleeve_length) * (self.valve_r - r_f) / r_f
+        gate_c = end - self.valve_rod * axis
+        seat_c = hinge + self.valve_r * out + (z_shut - self.valve_rod - 2 * self.plate_radius) * axis
+        w, guide = self.gate_half_width * out, (self.gate_half_width + 0.05) * out
+        bonnet = seat_c + (self.valve_travel(arm) + 4 * self.plate_radius + 0.03) * axis  # above the open gate
+        body = ("rod", 0.025, dark)
+        drawn["valve rod"] = [(rod, end, gate_c)]
+        drawn["gate"] = [(("rod", self.plate_radius, effector), gate_c - w, gate_c + w)]
+        drawn["seat"] = [(("rod", self.plate_radius, dark), seat_c - guide, seat_c + guide)]
+        drawn["valve body"] = [(("rod", 0.05, dark), ground(seat_c), seat_c - self.plate_radius * axis),
+                               (body, bonnet - guide, bonnet + guide)]
+        drawn["valve body"] += [(body, seat_c + s * guide, bonnet + s * guide) for s in (-1, 1)]
+        return drawn
+
+    @staticmethod
+    def _ring(centre, a, b, rgba, radius=0.075, n=16):
+        """A collar around the spindle: a ring of ``n`` short rods of ``radius`` about ``centre`` in the plane of
+        the unit vectors a, b (a capsule alone cannot draw a flat disc)."""
+        angles = np.linspace(0.0, 2 * np.pi, n + 1)
+        points = [centre + radius * (np.cos(t) * a + np.sin(t) * b) for t in angles]
+        return [(("rod", 0.015, rgba), p, q) for p, q in zip(points[:-1], points[1:])]
 
     def equilibrium(self):
         """(phi_0, 0, omega_0) from kappa cos(phi_0) = tau and N^2 omega_0^2 cos(phi_0) = g."""
