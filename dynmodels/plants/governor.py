@@ -57,7 +57,9 @@ of the two arm angles, and applies (kappa cos(phi) - tau - dtau) / N, the flywhe
 through the gear. ``edit_spec`` sets g, the armature, the weights and the damping, and writes kappa, tau
 and N into the plugin's config. State map (``to_mujoco``, ``from_mujoco``): qpos = (psi, phi_1, phi_2),
 qvel = (N omega, phi_dot_1, phi_dot_2); a book state puts both arms at phi (and psi = 0), and the book's
-phi, phi_dot are the arms' means.
+phi, phi_dot are the arms' means. Videos (camera ``close``) draw, besides the geoms, the sleeve the arms'
+links lift, the lever and a lift valve opening as cos(phi) (``links``, ``linkage``: drawing only), and the
+load step dtau as an arrow on the flywheel's rim.
 
 Checks
 The generic checks compare MuJoCo with the truth model (``f_truth``), not with (1.38), at the default
