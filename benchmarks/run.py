@@ -20,9 +20,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import mujoco
-import numpy as np
-from mujoco import rollout
+# Headless as dynmodels makes it (dynmodels/__init__.py), before mujoco is imported here first (to read
+# its timer before dynmodels loads): mujoco picks its GL backend at import, and the render part needs EGL.
+if not os.environ.get("DISPLAY") and "MUJOCO_GL" not in os.environ:
+    os.environ["MUJOCO_GL"] = "egl"
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+from mujoco import rollout  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -419,7 +425,8 @@ def report(res: dict) -> str:
     out.append(table(rows, ["plant", "loop", "timer", "NULL", "cost", "slowdown"]))
     for part in EXTRA_PARTS:
         if part in res:
-            out += ["", extra_part(part).report(res[part])]
+            out += ["", f"{part}: FAILED, {res[part]['error']}" if "error" in res[part]
+                    else extra_part(part).report(res[part])]
     groups = (("single", res["single"]), ("fixed cost", res["fixed_cost"]), ("feedback", res["feedback"]),
               ("batch", res["batch"]))
     out += ["", "summary: " + "; ".join(f"{what} {sum(r['meets'] for r in rs)}/{len(rs)} meet" for what, rs in groups)
@@ -478,11 +485,17 @@ def main(argv=None) -> int:
             res["feedback"].append(bench_feedback(case, args.rounds))
             res["batch"].append(bench_batch(case, exe, args.rounds))
             res["timer"].append(bench_timer(case, 3 * args.rounds, python_loop=case.name == "pendulum"))
+    failed = []
     for part in EXTRA_PARTS:
         if args.skip and part in args.skip:
             continue
         print(f"bench: {part} (benchmarks/{part}.py)", flush=True)
-        res[part] = extra_part(part).run()
+        try:
+            res[part] = extra_part(part).run()
+        except Exception as err:  # the other parts' numbers are still written; the exit status says it failed
+            failed.append(part)
+            res[part] = {"error": f"{type(err).__name__}: {err}"}
+            print(f"bench: {part} FAILED: {res[part]['error']}", flush=True)
     print("bench: import times", flush=True)
     res["import"] = bench_import(repeats=8)
     machine["loadavg_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
@@ -491,7 +504,9 @@ def main(argv=None) -> int:
     print("\n" + text)
     write_atomically(args.out, res)
     print(f"\nbench: wrote {args.out}")
-    return 0
+    if failed:
+        print(f"bench: {', '.join(failed)} FAILED (above)")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
