@@ -325,6 +325,11 @@ class MujocoPlant(Plant):
     video_camera: ClassVar[str | None] = None
     video_speed: ClassVar[float] = 1.0  # a video's simulated seconds per second (0.1: slow motion x1/10)
 
+    def video_notes(self) -> list[str]:
+        """Lines the video's overlay adds: what its drawing exaggerates or invents (the machine tool's
+        twist drawn 100x, the quarter car's drawing speed), so a viewer is told. Default: none."""
+        return []
+
     def links(self, model, data) -> list:
         """What a video draws at this instant besides the model's geoms (``dynmodels.render``), read from
         ``data`` (bodies, sites, ``data.ctrl``: the input held over the step): a list of (kind, p1, p2)

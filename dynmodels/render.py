@@ -379,6 +379,7 @@ def _overlay(image, plant, t, x, u, x_book=None, speed=1.0, decimals=2):
     lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
     if x_book is not None:
         lines.append("solid: MuJoCo   pale: the book's ODE")
+    lines += plant.video_notes() if isinstance(plant, MujocoPlant) else []
     return _text_box(image, lines)
 
 

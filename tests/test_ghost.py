@@ -130,3 +130,18 @@ def test_render_ghost_from_the_command_line(tmp_path, capsys):
     assert cli.main(["render", "pendulum", "--ghost", "--seconds", "0.3", "--fps", "10", "--size", "160x120",
                      "-o", str(out)]) == 0
     assert out.stat().st_size > 0 and "wrote" in capsys.readouterr().out
+
+
+def test_the_overlay_says_what_the_drawing_exaggerates(monkeypatch):
+    """The machine tool's twist is drawn 100x and the quarter car's road passes at a drawing speed: the
+    overlay says so (Plant.video_notes), in the same box."""
+    mt, qc = dynmodels.load("machine_tool"), dynmodels.load("quarter_car")
+    assert mt.video_notes() == ["screw twist drawn 100x"]
+    assert qc.video_notes() == [f"road drawn passing at {qc.road_speed:g} m/s"]
+    assert dynmodels.load("pendulum").video_notes() == []
+    image = np.full((240, 320, 3), 90, np.uint8)
+    with_note = render._overlay(image, mt, 0.0, mt.x0, np.zeros(1))
+    monkeypatch.setattr(type(mt), "video_notes", lambda self: [])
+    without = render._overlay(image, mt, 0.0, mt.x0, np.zeros(1))
+    rows = np.flatnonzero((with_note != without).any(axis=(1, 2)))
+    assert len(rows) and rows.min() > 0.1 * 240  # a line more, below the states

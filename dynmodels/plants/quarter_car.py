@@ -152,6 +152,9 @@ class QuarterCar(MujocoPlant):
         qpos[0] += z_r
         return qpos, qvel, np.array(data.act)
 
+    def video_notes(self):
+        return [f"road drawn passing at {self.road_speed:g} m/s"]
+
     def trace(self, model, data):
         """The road under the tyre, recorded each frame: its height z_r (the road band's top; the point is
         its centre line), drifting back at ``road_speed``."""
