@@ -18,9 +18,11 @@
   </default>
 
   <worldbody>
-    <geom name="floor" type="plane" pos="0 0 -0.2" size="60 8 0.1" material="grid"/>
-    <camera name="front" pos="0 -6 0.6" xyaxes="1 0 0 0 0 1"/>
-    <camera name="track" mode="trackcom" pos="0 -3 0.6" xyaxes="1 0 0 0 0 1"/>
+    <!-- the floor below the 1 m stick's reach, so that a swing through the bottom stays in view; the cameras
+         level with the pivot, the stick's whole circle in their frame -->
+    <geom name="floor" type="plane" pos="0 0 -1.15" size="60 8 0.1" material="grid"/>
+    <camera name="front" pos="0 -6 0" xyaxes="1 0 0 0 0 1"/>
+    <camera name="track" mode="trackcom" pos="0 -3.2 0" xyaxes="1 0 0 0 0 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
     <geom name="rail" type="capsule" fromto="-50 0 -0.1 50 0 -0.1" size="0.02" material="dark"/>
     <body name="cart">
