@@ -31,7 +31,8 @@
       <!-- the lumped mass m1 = 10 kg at r1 = 1 m is a book point mass: 0.4 m1 (1 um)^2 = 4e-12
            (dynmodels.plant.point_inertia) -->
       <inertial pos="1 0 0" mass="10" diaginertia="4e-12 4e-12 4e-12"/>
-      <geom name="cylinder" type="capsule" fromto="0 0 0 1 0 0" size="0.05"/>
+      <!-- blue, not the neutral grey: the arm must stand out against the pale sky -->
+      <geom name="cylinder" type="capsule" fromto="0 0 0 1 0 0" size="0.05" material="self"/>
       <geom name="m1" class="mass" pos="1 0 0" size="0.14"/>
       <body name="load">
         <joint name="r" type="slide" axis="1 0 0"/>

@@ -22,6 +22,8 @@
     <geom name="ground" type="plane" pos="0 0 -0.13" size="6 3 0.1" material="grid"/>
     <camera name="side" pos="0 -4 0.5" xyaxes="1 0 0 0 0.1 1"/>
     <camera name="close" pos="0 -2 0.4" xyaxes="1 0 0 0 0.2 1"/>
+    <!-- the carts drift together (the system's rigid-body mode): this camera follows their centre of mass -->
+    <camera name="track" mode="trackcom" pos="0 -2 0.4" xyaxes="1 0 0 0 0.2 1"/>
     <light name="key" pos="0 -4 3" dir="0 1 -0.6"/>
     <geom name="floor" type="box" pos="0 0 -0.11" size="3 0.3 0.01" material="ground"/>
     <body name="cart1" pos="-0.5 0 0" childclass="cart">

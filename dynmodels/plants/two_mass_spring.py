@@ -76,6 +76,7 @@ class TwoMassSpring(MujocoPlant):
         return 0.5 * (p["m1"] * x[1] ** 2 + p["m2"] * x[3] ** 2 + p["k"] * (x[0] - x[2]) ** 2)
 
     arrow_length = 1.0  # m, the arrow at the check box's full u (2 N)
+    video_camera = "track"  # videos: the carts drift off (the rigid-body mode); this camera follows them
     arrow_front = -0.13  # y of the arrow: on cart 1's face towards the cameras (the cart's is at -0.1)
 
     def links(self, model, data):
