@@ -348,6 +348,29 @@ class MujocoPlant(Plant):
         point, direction = np.asarray(point, float), np.asarray(direction, float)
         return ("arrow", point, point + direction * (length * float(value) / float(full)))
 
+    @staticmethod
+    def coil(p1, p2, radius: float, wire: float, rgba, turns: int = 8, per_turn: int = 10,
+             lead: float = 0.08) -> list:
+        """A helical spring from ``p1`` to ``p2`` as ("rod", wire, rgba) links, one unbroken wire: straight
+        lead-ins over ``lead`` of the length at both ends (a real spring's hooks), then ``turns`` turns of
+        ``radius``, each ``per_turn`` rods; its ends are p1 and p2 exactly, so it stretches with them."""
+        p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+        axis = p2 - p1
+        length = float(np.linalg.norm(axis))
+        if length < 1e-9:
+            return []
+        e = axis / length
+        n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
+        n1 /= np.linalg.norm(n1)
+        n2 = np.cross(e, n1)
+        s = np.linspace(0.0, 1.0, turns * per_turn + 1)
+        phase = 2 * np.pi * turns * s
+        points = p1 + np.outer((lead + (1 - 2 * lead) * s) * length, e) + radius * (
+            np.outer(np.cos(phase), n1) + np.outer(np.sin(phase), n2))
+        points = np.vstack([p1, points, p2])
+        kind = ("rod", wire, tuple(rgba))
+        return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
+
     def ghost_state(self, x, data, free) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(qpos, qvel, act) at which a video draws the ghost of the book state ``x`` over MuJoCo's run
         ``data``: ``to_mujoco(x)``, with the positions the book state does not set (``free``, a bool mask

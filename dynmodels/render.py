@@ -302,22 +302,8 @@ def _draw_links(scene, links, scale: float) -> None:
             if length >= ARROW_MIN:  # MuJoCo draws an arrow geom of size[2] L only L/2 long: aim it twice as far
                 add(mujoco.mjtGeom.mjGEOM_ARROW, LINK_RGBA["arrow"], p1, p1 + 2 * axis, 0.5 * scale)
         elif kind == "spring":
-            e = axis / length
-            n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
-            n1 /= np.linalg.norm(n1)
-            n2 = np.cross(e, n1)
-            turns, per_turn = 8, 10
-            s = np.linspace(0.0, 1.0, turns * per_turn + 1)
-            ends = 0.08  # straight lead-ins at both ends, as a real spring's hooks
-            along = ends + (1 - 2 * ends) * s
-            phase = 2 * np.pi * turns * s
-            points = (p1 + np.outer(along * length, e) + scale * (np.outer(np.cos(phase), n1)
-                                                                   + np.outer(np.sin(phase), n2)))
-            rgba = LINK_RGBA["spring"]
-            add(capsule, rgba, p1, points[0], 0.12 * scale)
-            for a, b in zip(points[:-1], points[1:]):
-                add(capsule, rgba, a, b, 0.12 * scale)
-            add(capsule, rgba, points[-1], p2, 0.12 * scale)
+            for (_, wire, rgba), a, b in MujocoPlant.coil(p1, p2, scale, 0.12 * scale, LINK_RGBA["spring"]):
+                add(capsule, rgba, a, b, wire)
         elif kind == "damper":
             body = p1 + 0.55 * axis
             add(cylinder, LINK_RGBA["damper"], p1, body, 0.6 * scale)  # the cylinder, fixed to the first end

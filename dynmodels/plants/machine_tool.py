@@ -118,15 +118,15 @@ class MachineTool(MujocoPlant):
     # over, the load end at its true theta_l (the book's output) and the gear end at
     # theta_l + twist_scale (N theta_m - theta_l); 1 draws both ends true.
     twist_scale = 100.0
-
-    def video_notes(self):
-        return [f"screw twist drawn {self.twist_scale:g}x"] if self.twist_scale != 1 else []
     marks = 17  # marks along the screw
     mark_reach = 0.06  # m: a mark's tip from the screw's axis
     mark_rgba = (0.98, 0.78, 0.2, 1.0)  # amber, apart from the motor (blue), load (red) and arrow (orange)
     untwisted_rgba = (0.9, 0.92, 0.95, 0.65)  # a faint line where the marks' tips would be without twist
     arrow_length = 0.3  # m, the arrow at the check box's full tau_m (0.05 N m)
     arrow_angle = -0.85  # rad about x from +z: the point of the motor's rim that faces the "drive" camera
+
+    def video_notes(self):
+        return [f"screw twist drawn {self.twist_scale:g}x"] if self.twist_scale != 1 else []
 
     def screw_angles(self, data) -> np.ndarray:
         """The drawn angle of each mark along the screw, gear end first: from theta_l + twist_scale

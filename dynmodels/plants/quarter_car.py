@@ -243,18 +243,10 @@ def tyre_coil(top, bottom, deflection: float, box: float) -> list:
     road under it): its ends the real points, so it is exactly as long as the axle is above the road. Its
     colour shows the tyre ``deflection`` z_u - z_r, which is millimetres: grey at none, towards red
     compressed (< 0) and blue stretched, fully at |deflection| = ``box``."""
-    top, bottom = np.asarray(top, float), np.asarray(bottom, float)
     s = min(1.0, abs(deflection) / box)
     rgba = (*((1 - s) * GREY + s * (RED if deflection < 0 else BLUE)), 1.0)
     radius, wire = TYRE_COIL
-    u = np.linspace(0.0, 1.0, 12 * TYRE_TURNS + 1)
-    along = 0.1 + 0.8 * u  # straight lead-ins at both ends, as the suspension's coil has
-    phase = 2 * np.pi * TYRE_TURNS * u
-    points = (top + np.outer(along, bottom - top) + radius * np.outer(np.cos(phase), [1.0, 0.0, 0.0])
-              + radius * np.outer(np.sin(phase), [0.0, 1.0, 0.0]))
-    points = np.vstack([top, points, bottom])
-    kind = ("rod", wire, rgba)
-    return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
+    return MujocoPlant.coil(top, bottom, radius, wire, rgba, turns=TYRE_TURNS, per_turn=12, lead=0.1)
 
 
 class QuarterCarCheck(CheckSpec):
