@@ -65,9 +65,8 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         u = cs.input(plant.grid(length)) if plant.inputs else None
         print(f"[{i}/{len(plants)}] {name}: rendering", file=stream, flush=True)
         mujoco_plant = isinstance(plant, MujocoPlant)  # a ghost of the book's ODE over MuJoCo's run
-        # at the plant's speed: the stepper's 0.5 s run in slow motion x1/10, a 5 s video
-        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant,
-                               speed=render.video_speed(plant))
+        # at the plant's own video_speed (frames' default): the stepper's 0.5 s run in slow motion, a 5 s video
+        images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant)
         render.write(out / f"{name}.mp4", images, fps)
         poster = images[len(images) // 2]
         with atomic_path(out / f"{name}.png") as tmp:
