@@ -488,6 +488,13 @@ def _pool_rollout(threads: int) -> rollout.Rollout:
     return r
 
 
+def _chunk(total: int, nthread: int) -> int | None:
+    """Rows per pool task: four equal shares a thread. rollout's default, total / (10 nthread) rounded
+    down, leaves a short last task (256 rows on 2 threads: 21 of 12 and one of 4), so one thread idles
+    at the end; equal shares were 2-5 % faster here, on every plant measured."""
+    return None if nthread <= 1 else max(1, -(-total // (4 * nthread)))
+
+
 def _pool_datas(plant, n: int) -> list:
     """``n`` MjData of the plant's model for this thread's pool (reused; rollout resets what it reads)."""
     local = plant._scratch
@@ -632,7 +639,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
         runner = _pool_rollout(threads)
         datas = _pool_datas(plants[0], max(1, runner.nthread))
         runner.rollout(row_models, datas, init, control, control_spec=_CTRL, skip_checks=True,
-                       nstep=n_full + 1, state=states, chunk_size=None)
+                       nstep=n_full + 1, state=states, chunk_size=_chunk(total, runner.nthread))
     out, r = [], 0
     for i, (p, m, (X0, _, _, held), size) in enumerate(zip(plants, models, prepared, sizes)):
         rows = np.empty((size, len(t), nstate))
