@@ -58,6 +58,8 @@ class Plant:
     outputs: ClassVar[tuple[str, ...] | None] = None  # the book's output states, where it names some
     figures: ClassVar[dict[str, str]] = {}  # the book's figures this plant draws (``figure``): name -> what
     t_final: ClassVar[float] = 10.0
+    # a video's simulated seconds per second (0.1: slow motion x1/10), for renders and animated plots alike
+    video_speed: ClassVar[float] = 1.0
     default_dt: ClassVar[float] = 0.01  # an OdePlant's default step (a MuJoCo plant's is its MJCF timestep)
     # |x| beyond it in a scipy run raises SimulationError (dynmodels.reference): products of states
     # (the populations' x_i x_j) overflow float64 near 1e154.
@@ -323,8 +325,6 @@ class MujocoPlant(Plant):
     # the camera a video uses when none is asked for (None: the model's first): one that keeps the moving
     # parts in the frame (the cart-pole's tracking camera)
     video_camera: ClassVar[str | None] = None
-    video_speed: ClassVar[float] = 1.0  # a video's simulated seconds per second (0.1: slow motion x1/10)
-
     def video_notes(self) -> list[str]:
         """Lines the video's overlay adds: what its drawing exaggerates or invents (the machine tool's
         twist drawn 100x, the quarter car's drawing speed), so a viewer is told. Default: none."""

@@ -99,9 +99,9 @@ def check_speed(speed, field: str = "speed") -> float:
 
 
 def video_speed(plant, speed=None, field: str = "speed") -> float:
-    """The checked ``speed`` of a video of ``plant``; None: the plant's ``video_speed`` (1.0 where it has
-    none: real time)."""
-    return check_speed(getattr(plant, "video_speed", 1.0) if speed is None else speed, field)
+    """The checked ``speed`` of a video of ``plant`` (a plant or its class); None: the plant's
+    ``video_speed``."""
+    return check_speed(plant.video_speed if speed is None else speed, field)
 
 
 def speed_label(speed: float) -> str:
@@ -334,14 +334,11 @@ def free_coordinates(plant, x) -> np.ndarray:
     return free
 
 
-def _add_ghost(plant, m, gd, x, renderer, d=None, free=None) -> None:
+def _add_ghost(plant, m, gd, x, renderer, d, free) -> None:
     """The moving geoms of ``m`` at the book state ``x``, added to the renderer's scene, pale and
     translucent (mjv_addGeoms: MuJoCo's own geometry, so the ghost is the same body). The positions the
     book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the run."""
-    if d is None:
-        set_state(plant, gd, x, np.zeros(m.nu))
-    else:
-        gd.qpos[:], gd.qvel[:], gd.act[:] = plant.ghost_state(x, d, np.zeros(m.nq, bool) if free is None else free)
+    gd.qpos[:], gd.qvel[:], gd.act[:] = plant.ghost_state(x, d, free)
     mujoco.mj_kinematics(m, gd)
     scene = renderer.scene
     first = scene.ngeom
@@ -365,7 +362,7 @@ def _overlay(image, plant, t, x, u, x_book=None, speed=1.0, decimals=2):
     lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
     if x_book is not None:
         lines.append("solid: MuJoCo   pale: the book's ODE")
-    lines += plant.video_notes() if isinstance(plant, MujocoPlant) else []
+    lines += plant.video_notes()
     return _text_box(image, lines)
 
 
