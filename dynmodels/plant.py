@@ -108,6 +108,13 @@ class Plant:
     def has_truth_model(self) -> bool:
         return type(self).f_truth is not Plant.f_truth
 
+    @property
+    def truth_linear(self) -> bool:
+        """The equations a run integrates (``f_truth``) are affine in (x, u) too: the book's f is
+        (``linear``) and is the truth model. Their Jacobian, and with it the step's stability, is then
+        the same at every state (tests/test_stability.py checks it against MuJoCo's Jacobians)."""
+        return self.linear and not self.has_truth_model
+
     def rhs(self, model: str = "book"):
         """The right-hand side of ``model``: "book" (the book's f) or "truth" (``f_truth``)."""
         if model not in ("book", "truth"):

@@ -243,7 +243,8 @@ def scratch(plant) -> mujoco.MjData:
 
 
 # After a run the step is checked again at this many samples along it: a nonlinear plant's modes change
-# with its state (the cart-pole's friction mode exists only while the cart sticks).
+# with its state (the cart-pole's friction mode exists only while the cart sticks). A linear one's do
+# not (Plant.truth_linear): its check at x0 holds along the whole run.
 RECHECKS = 8
 
 
@@ -275,14 +276,17 @@ def check_step(plant, m, x, u, t, before: bool = True) -> None:
     plant._stable_steps[key] = True
 
 
-def _recheck_samples(n: int) -> list[int]:
-    """The samples of a run of n steps where its step is checked again (RECHECKS of them, not x0)."""
-    return sorted(set(np.linspace(0, n - 1, RECHECKS + 1).astype(int).tolist()) - {0}) if n else []
+def _recheck_samples(plant, n: int) -> list[int]:
+    """The samples of a run of n steps where its step is checked again (RECHECKS of them, not x0; none
+    for a linear plant)."""
+    if not n or plant.truth_linear:
+        return []
+    return sorted(set(np.linspace(0, n - 1, RECHECKS + 1).astype(int).tolist()) - {0})
 
 
 def _recheck(plant, m, t, x, u) -> None:
     """The step check at RECHECKS samples along a finished run (see check_step)."""
-    for k in _recheck_samples(len(u)):
+    for k in _recheck_samples(plant, len(u)):
         check_step(plant, m, x[k], u[k], t[k], before=False)
 
 
@@ -582,7 +586,7 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
             runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads)
     out = []
     for i, (p, m, (X0, _, _, _), (x, u_held, rows)) in enumerate(zip(plants, models, prepared, runs)):
-        ks = _recheck_samples(n_steps)
+        ks = _recheck_samples(p, n_steps)
         if ks:
             B = len(X0)
             _check_steps(p, m, x[:, ks].reshape(B * len(ks), -1), u_held[:, ks].reshape(B * len(ks), -1),
@@ -601,15 +605,17 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
     return out
 
 
-def _initial_rows(plant, m, X0, U0, t0) -> np.ndarray:
-    """(B, nstate) full-physics initial states, made as a single run makes its own (bit for bit)."""
+def _initial_rows(plant, m, X0, t0) -> np.ndarray:
+    """(B, nstate) full-physics initial states, the bits a single run makes its own with: a reset data
+    at t0 (mj_getState), its qpos, qvel, act columns (``_split``) set from the book states all at once."""
     d = scratch(plant)
+    mujoco.mj_resetData(m, d)
+    d.time = t0
     rows = np.empty((len(X0), mujoco.mj_stateSize(m, _STATE)))
-    for b in range(len(X0)):
-        mujoco.mj_resetData(m, d)
-        d.time = t0
-        set_state(plant, d, X0[b], U0[b])
-        mujoco.mj_getState(m, d, rows[b], _STATE)
+    mujoco.mj_getState(m, d, rows[0], _STATE)
+    rows[1:] = rows[0]
+    for column, value in zip(_split(m, rows), plant.to_mujoco(np.asarray(X0, float))):
+        column[:] = np.reshape(value, column.shape)
     return rows
 
 
@@ -623,8 +629,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
     n_full = n_steps - short
     sizes = [len(X0) for X0, _, _, _ in prepared]
     nstate = mujoco.mj_stateSize(models[0], _STATE)
-    init = np.concatenate([_initial_rows(p, m, X0, held.array[:, 0] if n_steps else np.zeros((len(X0), m.nu)),
-                                         t[0]) for p, m, (X0, _, _, held) in zip(plants, models, prepared)])
+    init = np.concatenate([_initial_rows(p, m, X0, t[0]) for p, m, (X0, _, _, _) in zip(plants, models, prepared)])
     total = len(init)
     states = np.empty((total, n_full + 1, nstate))
     if n_full:

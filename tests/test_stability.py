@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import SimulationError, check, sim
+from dynmodels import SimulationError, check, sim, stability
 
 INTEGRATORS = ("rk4", "euler", "implicit", "implicitfast")
 
@@ -56,6 +56,21 @@ def test_stable_step_is_stated_and_enforced(mujoco_name, integrator):
     fine = p.simulate(x0=x0, t_final=t_final, u=check.spec(p).input(p.grid(t_final)))
     assert np.isfinite(run.x).all()
     assert np.abs(run.x).max() <= 100 * np.abs(fine.x).max()
+
+
+def test_truth_linear_is_mujocos_own_jacobian(mujoco_name):
+    """Plant.truth_linear (which spares a run its step checks after x0) holds exactly where MuJoCo's
+    Jacobian is the same at every state and input: checked both ways at 20 random states over the whole
+    check box. Central differences of an affine model agree to ~1e-10 of |A| (measured 1e-12 to 5e-10);
+    a nonlinear plant's differ by 0.5 or more."""
+    p = dynmodels.load(mujoco_name)
+    m, d = p.model, sim.scratch(p)
+    rng = np.random.default_rng(1)
+    X = p.x0 + np.asarray(check.spec(p).state_box, float) * rng.uniform(-1, 1, (20, len(p.states)))
+    A = stability.jacobians(m, d, *p.to_mujoco(X), rng.uniform(-1, 1, (20, m.nu)))
+    A0 = stability.jacobian(m, d, *p.to_mujoco(p.x0), np.zeros(m.nu))
+    same = np.abs(A - A0).max() <= 1e-7 * max(1.0, np.abs(A0).max())
+    assert same == p.truth_linear, f"{mujoco_name}: truth_linear {p.truth_linear}, Jacobian constant {same}"
 
 
 def test_model_step_is_well_inside_its_limit(mujoco_name):
