@@ -4,11 +4,15 @@
 //
 // --plugin-dir: mj_loadAllPluginLibraries(DIR) (MuJoCo's bundled plugins, as the Python bindings load
 // them); --plugin: mj_loadPluginLibrary(LIB) (dynmodels' own plugin library), both before mj_loadModel.
-// INIT.bin holds raw doubles: the ctrl vector (nu) held at every step, then the initial state
-// (mj_stateSize(m, mjSTATE_FULLPHYSICS) doubles). Each repeat resets the data to that state and times
+// INIT.bin holds raw doubles: the ctrl vector (nu) held at every step, then K >= 1 initial states (rows)
+// of mj_stateSize(m, mjSTATE_FULLPHYSICS) doubles each. Each repeat steps every row NSTEP times: the
+// data set to the row's state (mj_setState, a cold qacc_warmstart, as mujoco.rollout starts a row), then
 // NSTEP mj_step calls (ctrl copied in before each step, as mujoco.rollout does, and the full-physics
-// state recorded after each, as a trajectory must be) with clock_gettime(CLOCK_MONOTONIC). mjcb_time is left NULL (C's default: no profiling timer).
-// Prints one JSON object: the best and all repeats' steps per second and the state after NSTEP steps.
+// state recorded after each, as a trajectory must be), timed with clock_gettime(CLOCK_MONOTONIC) over
+// all K rows. One row is a single trajectory; K rows are a batch's work on one core. mjcb_time is left
+// NULL (C's default: no profiling timer).
+// Prints one JSON object: the best and all repeats' steps per second (K NSTEP steps a repeat) and the
+// state after the last row's NSTEP steps.
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -61,41 +65,60 @@ int main(int argc, char** argv) {
   mjData* d = mj_makeData(m);
   int nstate = mj_stateSize(m, mjSTATE_FULLPHYSICS);
   int nu = m->nu;
-  mjtNum* init = (mjtNum*)malloc(sizeof(mjtNum) * (size_t)(nu + nstate + 1));
+  // the file's size gives K: nu + K nstate doubles
   FILE* f = fopen(init_path, "rb");
   if (!f) {
     fprintf(stderr, "mjstep_loop: could not open %s\n", init_path);
     return 1;
   }
-  size_t got = fread(init, sizeof(mjtNum), (size_t)(nu + nstate + 1), f);
+  fseek(f, 0, SEEK_END);
+  long bytes = ftell(f);
+  rewind(f);
+  size_t ndouble = (size_t)bytes / sizeof(mjtNum);
+  if (bytes % (long)sizeof(mjtNum) || ndouble < (size_t)(nu + nstate) || (ndouble - (size_t)nu) % (size_t)nstate) {
+    fprintf(stderr, "mjstep_loop: %s holds %ld bytes, expected nu + K nstate doubles (nu = %d, nstate = %d, K >= 1)\n",
+            init_path, bytes, nu, nstate);
+    fclose(f);
+    return 1;
+  }
+  long nrow = (long)((ndouble - (size_t)nu) / (size_t)nstate);
+  mjtNum* init = (mjtNum*)malloc(sizeof(mjtNum) * ndouble);
+  size_t got = fread(init, sizeof(mjtNum), ndouble, f);
   fclose(f);
-  if (got != (size_t)(nu + nstate)) {
-    fprintf(stderr, "mjstep_loop: %s holds %zu doubles, expected nu + nstate = %d + %d\n", init_path, got, nu,
-            nstate);
+  if (!init || got != ndouble) {
+    fprintf(stderr, "mjstep_loop: could not read %s\n", init_path);
     return 1;
   }
   const mjtNum* ctrl = init;
-  const mjtNum* state = init + nu;
+  const mjtNum* rows = init + nu;
 
   double* rates = (double*)malloc(sizeof(double) * (size_t)repeats);
-  // the trajectory: the full-physics state after every step, as any program that returns one records it
-  mjtNum* states = (mjtNum*)malloc(sizeof(mjtNum) * (size_t)nstate * (size_t)nstep);
+  // the trajectories: the full-physics state after every step of every row, as any program that returns
+  // them records them
+  size_t nrecord = (size_t)nrow * (size_t)nstep;
+  mjtNum* states = (mjtNum*)malloc(sizeof(mjtNum) * (size_t)nstate * nrecord);
   if (!states) {
-    fprintf(stderr, "mjstep_loop: no memory for %ld states of %d numbers\n", nstep, nstate);
+    fprintf(stderr, "mjstep_loop: no memory for %zu states of %d numbers\n", nrecord, nstate);
     return 1;
   }
+  memset(states, 0, sizeof(mjtNum) * (size_t)nstate * nrecord);  // touched once, before any timing
   double best = 0;
   for (int r = 0; r < repeats; r++) {
     mj_resetData(m, d);
-    mj_setState(m, d, state, mjSTATE_FULLPHYSICS);
     double t0 = now();
-    for (long k = 0; k < nstep; k++) {
-      memcpy(d->ctrl, ctrl, sizeof(mjtNum) * (size_t)nu);
-      mj_step(m, d);
-      mj_getState(m, d, states + (size_t)k * (size_t)nstate, mjSTATE_FULLPHYSICS);
+    mjtNum* out = states;
+    for (long row = 0; row < nrow; row++) {
+      mj_setState(m, d, rows + (size_t)row * (size_t)nstate, mjSTATE_FULLPHYSICS);
+      memset(d->qacc_warmstart, 0, sizeof(mjtNum) * (size_t)m->nv);
+      for (long k = 0; k < nstep; k++) {
+        memcpy(d->ctrl, ctrl, sizeof(mjtNum) * (size_t)nu);
+        mj_step(m, d);
+        mj_getState(m, d, out, mjSTATE_FULLPHYSICS);
+        out += nstate;
+      }
     }
     double elapsed = now() - t0;
-    rates[r] = (double)nstep / elapsed;
+    rates[r] = (double)nrecord / elapsed;
     if (rates[r] > best) best = rates[r];
   }
 

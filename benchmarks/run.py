@@ -131,20 +131,37 @@ def run_loop(exe: Path, files: dict, nstep: int, repeats: int) -> dict:
 class Case:
     def __init__(self, dynmodels, name: str, tmp: Path):
         self.name = name
+        self.tmp = tmp
         self.plant = p = dynmodels.load(name)
         self.model = m = p.model
         self.dt = float(m.opt.timestep)
         self.u0 = np.zeros(m.nu)  # held at every step; zero input is in every plant's input range
-        d = mujoco.MjData(m)
-        qpos, qvel, act = p.to_mujoco(p.x0)
-        d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:] = qpos, qvel, act, self.u0
-        self.state0 = np.empty(mujoco.mj_stateSize(m, FULL))
-        mujoco.mj_getState(m, d, self.state0, FULL)
+        self.state0 = self.full_states(p.x0[None])[0]
         uses_plugins = bool(getattr(p, "uses_plugins", False) or m.nplugin)
-        self.files = {"model": str(tmp / f"{name}.mjb"), "init": str(tmp / f"{name}.init"),
+        self.files = {"model": str(tmp / f"{name}.mjb"), "init": self.write_init("init", self.state0),
                       "plugins": str(dynmodels.plugins.library_path()) if uses_plugins else None}
         mujoco.mj_saveModel(m, self.files["model"], None)
-        np.concatenate([self.u0, self.state0]).astype("<f8").tofile(self.files["init"])
+
+    def full_states(self, X: np.ndarray) -> np.ndarray:
+        """Full-physics state rows (K, nstate) of book states X (K, n), with the held control."""
+        m = self.model
+        d = mujoco.MjData(m)
+        qpos, qvel, act = self.plant.to_mujoco(X)
+        rows = np.empty((len(X), mujoco.mj_stateSize(m, FULL)))
+        for k in range(len(X)):
+            mujoco.mj_resetData(m, d)
+            d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:] = qpos[k], qvel[k], act[k], self.u0
+            mujoco.mj_getState(m, d, rows[k], FULL)
+        return rows
+
+    def write_init(self, tag: str, rows: np.ndarray) -> str:
+        """The C loop's INIT file: the held ctrl, then the initial state rows."""
+        path = self.tmp / f"{self.name}.{tag}"
+        np.concatenate([self.u0, np.ravel(rows)]).astype("<f8").tofile(path)
+        return str(path)
+
+    def with_init(self, init: str) -> dict:
+        return {**self.files, "init": init}
 
     def held(self, n: int) -> np.ndarray:
         return np.tile(self.u0, (n, 1))
@@ -251,13 +268,13 @@ def bench_feedback(case: Case, rounds: int) -> dict:
 # --------------------------------------------------------------------------------------------------
 # 2c. Batches: simulate(x0=(B, n)) on the rollout thread pool against cores x the C loop.
 
-def run_loops_at_once(exe: Path, files: dict, nstep: int, repeats: int, count: int) -> float:
-    """The summed steps/s of ``count`` C loops run at the same time, one process each: the engine's own
-    rate on every core together (what the cores give when all of them step MuJoCo)."""
-    cmd = loop_command(exe, files, nstep, repeats)
-    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(count)]
+def run_loops_at_once(exe: Path, files: list, nstep: int, repeats: int) -> float:
+    """The summed steps/s of C loops run at the same time, one process for each of ``files``: the
+    engine's own rate on every core together (what the cores give when all of them step MuJoCo)."""
+    cmds = [loop_command(exe, f, nstep, repeats) for f in files]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for cmd in cmds]
     total = 0.0
-    for proc in procs:
+    for cmd, proc in zip(cmds, procs):
         out, err = proc.communicate()
         if proc.returncode:
             raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {err.strip()}")
@@ -266,6 +283,10 @@ def run_loops_at_once(exe: Path, files: dict, nstep: int, repeats: int, count: i
 
 
 def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
+    """The batch against the C loop doing the same work: the C loop steps the batch's own starts, 1000
+    steps each, one core's share of them (B / cores rows), so that both take about the same time; on a
+    machine whose speed drifts within seconds, a short C sample caught in a fast moment would set the
+    bar by luck."""
     from dynmodels import check, sim
 
     p = case.plant
@@ -273,17 +294,23 @@ def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
     X0 = p.x0 + 0.2 * box * np.random.default_rng(0).uniform(-1, 1, (BATCH, len(p.states)))
     t_final = BATCH_STEPS * case.dt
     cores = sim.cores()
+    shares = np.array_split(np.arange(BATCH), cores)  # as even as the batch's own split over its threads
+    rows = case.full_states(X0)
+    files = [case.with_init(case.write_init(f"share{i}", rows[share])) for i, share in enumerate(shares)]
     c_best = all_best = sim_best = 0.0
+    traj = c = None
     for _ in range(rounds):  # taking turns: one C loop, the C loop on every core at once, simulate
-        c_best = max(c_best, run_loop(exe, case.files, BATCH_STEPS * 20, 2)["steps_per_s"])
-        all_best = max(all_best, run_loops_at_once(exe, case.files, BATCH_STEPS * 20, 2, cores))
-        elapsed, _ = timed(lambda: p.simulate(x0=X0, t_final=t_final))
+        c = run_loop(exe, files[0], BATCH_STEPS, 1)
+        c_best = max(c_best, c["steps_per_s"])
+        all_best = max(all_best, run_loops_at_once(exe, files, BATCH_STEPS, 1))
+        elapsed, traj = timed(lambda: p.simulate(x0=X0, t_final=t_final))
         sim_best = max(sim_best, BATCH * BATCH_STEPS / elapsed)
+    same = float(np.max(np.abs(traj.x[shares[0][-1], -1] - case.book_state(np.asarray(c["final_state"])))))
     ratio = sim_best / (cores * c_best)
-    return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores,
+    return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores, "c_loop_rows": len(shares[0]),
             "simulate_steps_per_s": sim_best, "c_loop_steps_per_s": c_best, "ratio": ratio,
             "c_loops_at_once_steps_per_s": all_best, "ratio_at_once": sim_best / all_best,
-            "goal": f">= {GOAL_BATCH}", "meets": ratio >= GOAL_BATCH}
+            "goal": f">= {GOAL_BATCH}", "meets": ratio >= GOAL_BATCH, "final_state_max_abs_diff": same}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -400,10 +427,12 @@ def report(res: dict) -> str:
     out.append(table([[r["plant"], f"{r['cores']}", f"{r['simulate_steps_per_s']:,.0f}",
                        f"{r['cores'] * r['c_loop_steps_per_s']:,.0f}", f"{r['ratio']:.2f}x", r["goal"],
                        verdict(r["meets"]), f"{r['c_loops_at_once_steps_per_s']:,.0f}",
-                       f"{r['ratio_at_once']:.2f}x"] for r in res["batch"]],
-                     ["plant", "cores", "simulate", "cores x C", "ratio", "goal", "", "C at once", "ratio"]))
-    out.append("(C at once: the C loop in one process per core, all running together, summed: what this "
-               "machine's cores give when every one steps MuJoCo; no goal)")
+                       f"{r['ratio_at_once']:.2f}x", f"{r['final_state_max_abs_diff']:.1e}"] for r in res["batch"]],
+                     ["plant", "cores", "simulate", "cores x C", "ratio", "goal", "", "C at once", "ratio",
+                      "|dx_final|"]))
+    out.append(f"(C: the C loop stepping the batch's own starts, one core's share ({BATCH} / cores rows) x "
+               f"{BATCH_STEPS} steps; C at once: one such loop per core, each on its share, all running together, "
+               "summed: what this machine's cores give when every one steps MuJoCo; no goal)")
     imp = res["import"]
     out += ["", "3. start-up, fresh interpreter, best wall time",
             table([["python -c pass", f"{imp['python_s']:.3f} s", "", "", ""],
