@@ -284,9 +284,9 @@ def run_loops_at_once(exe: Path, files: list, nstep: int, repeats: int) -> float
 
 def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
     """The batch against the C loop doing the same work: the C loop steps the batch's own starts, 1000
-    steps each, one core's share of them (B / cores rows), so that both take about the same time; on a
-    machine whose speed drifts within seconds, a short C sample caught in a fast moment would set the
-    bar by luck."""
+    steps each, all of them on one core (not a share: where there are constraints a step's cost depends
+    on the state, and the cart-pole's second half of these starts steps 15 % slower than its first).
+    C at once: one C process per core, each on its share of the starts."""
     from dynmodels import check, sim
 
     p = case.plant
@@ -294,20 +294,21 @@ def bench_batch(case: Case, exe: Path, rounds: int) -> dict:
     X0 = p.x0 + 0.2 * box * np.random.default_rng(0).uniform(-1, 1, (BATCH, len(p.states)))
     t_final = BATCH_STEPS * case.dt
     cores = sim.cores()
-    shares = np.array_split(np.arange(BATCH), cores)  # as even as the batch's own split over its threads
     rows = case.full_states(X0)
-    files = [case.with_init(case.write_init(f"share{i}", rows[share])) for i, share in enumerate(shares)]
+    every = case.with_init(case.write_init("batch", rows))
+    shares = [case.with_init(case.write_init(f"share{i}", rows[share]))
+              for i, share in enumerate(np.array_split(np.arange(BATCH), cores))]
     c_best = all_best = sim_best = 0.0
     traj = c = None
     for _ in range(rounds):  # taking turns: one C loop, the C loop on every core at once, simulate
-        c = run_loop(exe, files[0], BATCH_STEPS, 1)
+        c = run_loop(exe, every, BATCH_STEPS, 1)
         c_best = max(c_best, c["steps_per_s"])
-        all_best = max(all_best, run_loops_at_once(exe, files, BATCH_STEPS, 1))
+        all_best = max(all_best, run_loops_at_once(exe, shares, BATCH_STEPS, 1))
         elapsed, traj = timed(lambda: p.simulate(x0=X0, t_final=t_final))
         sim_best = max(sim_best, BATCH * BATCH_STEPS / elapsed)
-    same = float(np.max(np.abs(traj.x[shares[0][-1], -1] - case.book_state(np.asarray(c["final_state"])))))
+    same = float(np.max(np.abs(traj.x[-1, -1] - case.book_state(np.asarray(c["final_state"])))))
     ratio = sim_best / (cores * c_best)
-    return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores, "c_loop_rows": len(shares[0]),
+    return {"plant": case.name, "batch": BATCH, "nstep": BATCH_STEPS, "cores": cores,
             "simulate_steps_per_s": sim_best, "c_loop_steps_per_s": c_best, "ratio": ratio,
             "c_loops_at_once_steps_per_s": all_best, "ratio_at_once": sim_best / all_best,
             "goal": f">= {GOAL_BATCH}", "meets": ratio >= GOAL_BATCH, "final_state_max_abs_diff": same}
@@ -430,9 +431,9 @@ def report(res: dict) -> str:
                        f"{r['ratio_at_once']:.2f}x", f"{r['final_state_max_abs_diff']:.1e}"] for r in res["batch"]],
                      ["plant", "cores", "simulate", "cores x C", "ratio", "goal", "", "C at once", "ratio",
                       "|dx_final|"]))
-    out.append(f"(C: the C loop stepping the batch's own starts, one core's share ({BATCH} / cores rows) x "
-               f"{BATCH_STEPS} steps; C at once: one such loop per core, each on its share, all running together, "
-               "summed: what this machine's cores give when every one steps MuJoCo; no goal)")
+    out.append(f"(C: the C loop stepping the batch's own {BATCH} starts x {BATCH_STEPS} steps on one core; C at "
+               "once: one C loop per core, each on its share of the starts, all running together, summed: what "
+               "this machine's cores give when every one steps MuJoCo; no goal)")
     imp = res["import"]
     out += ["", "3. start-up, fresh interpreter, best wall time",
             table([["python -c pass", f"{imp['python_s']:.3f} s", "", "", ""],
