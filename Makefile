@@ -34,7 +34,8 @@ docs: $(STAMP)
 	$(BIN)/python -m dynmodels.docs docs/plants.md
 
 # benchmarks/run.py: simulate against a C mj_step loop, mujoco.rollout and a bare Python loop; import time;
-# the bindings' mjcb_time. Prints a table and writes benchmarks/results.json (benchmarks/README.md). ~2 min.
+# the bindings' mjcb_time; the batched reference, sweep and render parts. Prints a table and writes
+# benchmarks/results.json (benchmarks/README.md). About 17 min on the 2-core VM.
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 

@@ -480,8 +480,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plants", nargs="*", help="only these MuJoCo plants (default: every one)")
     ap.add_argument("--target-s", type=float, default=0.2, help="seconds of one C-loop repeat (default 0.2)")
-    ap.add_argument("--rounds", type=int, default=6, help="interleaved rounds of the C loop and simulate; the "
-                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many (default 6)")
+    # 10, not 6: with 6, this VM's drifting speed put a different plant or two below a goal in each run
+    # (2026-12-20: 3 runs, single 10/9/8 of 10, batch 8/8/9), the signature of too few samples
+    ap.add_argument("--rounds", type=int, default=10, help="interleaved rounds of the C loop and simulate; the "
+                    "short measures run 5x (fixed cost), 3x (feedback), 3x (timer) as many (default 10)")
     ap.add_argument("--out", type=Path, default=RESULTS, help=f"results file (default {RESULTS.relative_to(ROOT)})")
     ap.add_argument("--skip", nargs="*", choices=sorted(EXTRA_PARTS), help="leave out these parts")
     args = ap.parse_args(argv)
