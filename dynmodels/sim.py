@@ -342,9 +342,8 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
 def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
     """(x, u, full-physics rows) of an open-loop run in ``d``: mujoco.rollout for the full steps, one
     mj_step for a shortened last one; a warning or a non-finite state is replayed step by step to raise."""
-    set_state(plant, d, x0, held.array[0])
     rows = np.empty((len(t), mujoco.mj_stateSize(m, _STATE)))
-    mujoco.mj_getState(m, d, rows[0], _STATE)
+    rows[0] = _initial_rows(plant, m, x0[None], t[0])[0]  # as a batch makes its rows: one function for both
     n_full = n_steps - short
     if n_full:
         # rollout's own argument checks and allocations skipped: rows 1..n_full are its output
@@ -606,8 +605,8 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
 
 
 def _initial_rows(plant, m, X0, t0) -> np.ndarray:
-    """(B, nstate) full-physics initial states, the bits a single run makes its own with: a reset data
-    at t0 (mj_getState), its qpos, qvel, act columns (``_split``) set from the book states all at once."""
+    """(B, nstate) full-physics initial states of single runs and batches alike: a reset data at t0
+    (mj_getState), its qpos, qvel, act columns (``_split``) set from the book states all at once."""
     d = scratch(plant)
     mujoco.mj_resetData(m, d)
     d.time = t0
