@@ -1,20 +1,30 @@
-# dynmodels: `make demo` and `make test` are the two commands; both create .venv first.
+# dynmodels: `make install` sets up .venv with the runtime and dynmodels only; `make demo`, `make test`,
+# `make docs` and `make bench` install what they need on top.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DEV_STAMP := $(VENV)/.dev-installed
 
-.PHONY: demo test lint docs install-check clean bench
+.PHONY: install demo test lint docs install-check clean bench
 
 # The editable install compiles the C plugin library (dynmodels/plugins) against the pinned mujoco;
 # it is redone when the build files or the C sources change.
 PLUGIN_SOURCES := $(wildcard dynmodels/plugins/*.c dynmodels/plugins/*.h dynmodels/plugins/CMakeLists.txt)
 
+install: $(STAMP)
+
+# requirements.lock: the runtime's exact set (pip freeze of `pip install .`'s dependencies).
 $(STAMP): pyproject.toml requirements.lock $(PLUGIN_SOURCES)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q -r requirements.lock
 	$(BIN)/python -m pip install -q --no-deps -e .
 	$(BIN)/python -m compileall -q dynmodels  # bytecode, as a wheel install has (none is written under PYTHONDONTWRITEBYTECODE)
+	touch $@
+
+# requirements-dev.lock: the runtime's set plus the test, docs and ray extras (the same runtime versions).
+$(DEV_STAMP): $(STAMP) requirements-dev.lock
+	$(BIN)/python -m pip install -q -r requirements-dev.lock
 	touch $@
 
 demo: $(STAMP)
@@ -24,28 +34,34 @@ test: lint
 	$(BIN)/python -m pytest
 
 # ruff, configured in pyproject.toml: zero findings, or make test stops here.
-lint: $(STAMP)
+lint: $(DEV_STAMP)
 	$(BIN)/ruff check .
 
 # docs/errors.md: the table of bad inputs and their messages, regenerated from tests/test_reliability.py;
 # docs/plants.md: every plant's parameters, presets, cameras and tasks, from the registry (dynmodels.docs).
-docs: $(STAMP)
+docs: $(DEV_STAMP)
 	DYNMODELS_WRITE_DOCS=1 $(BIN)/python -m pytest -q tests/test_reliability.py -k docs_table
 	$(BIN)/python -m dynmodels.docs docs/plants.md
 
 # benchmarks/run.py: simulate against a C mj_step loop, mujoco.rollout and a bare Python loop; import time;
 # the bindings' mjcb_time; the batched reference, sweep and render parts. Prints a table and writes
 # benchmarks/results.json (benchmarks/README.md). About 17 min on the 2-core VM.
-bench: $(STAMP)
+bench: $(DEV_STAMP)
 	$(BIN)/python benchmarks/run.py
 
-# A plain, non-editable `pip install .` into a fresh venv, resolving the dependencies from pyproject.toml,
-# then the installed command run from outside the source tree.
-install-check:
-	rm -rf build/install-check
+# The wheel `python -m build` makes, installed into a fresh venv with its dependencies resolved from
+# pyproject.toml (no lock, no extras), then the installed command run from outside the source tree;
+# the last line is the runtime install's size.
+install-check: $(DEV_STAMP)
+	rm -rf build/install-check build/dist
+	$(BIN)/python -m build -q --wheel -o build/dist . >/dev/null
 	$(PYTHON) -m venv build/install-check
-	build/install-check/bin/python -m pip install -q .
-	cd build && install-check/bin/dynmodels list && install-check/bin/dynmodels check pendulum stepper
+	build/install-check/bin/python -m pip install -q build/dist/dynmodels-*.whl
+	cd build && install-check/bin/dynmodels --version && install-check/bin/dynmodels list \
+	  && install-check/bin/dynmodels check pendulum stepper
+	build/install-check/bin/python -c "import importlib.util as u, sys; extra = [m for m in ('ray', 'playwright', \
+	  'hypothesis', 'ruff', 'pytest', 'mkdocs') if u.find_spec(m)]; sys.exit(extra and f'the runtime pulled {extra}')"
+	du -sh build/install-check
 
 clean:
 	rm -rf $(VENV) build *.egg-info
