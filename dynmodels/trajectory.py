@@ -279,9 +279,30 @@ class Trajectory:
     def dt(self) -> float:
         return float(self.t[1] - self.t[0])
 
+    def __repr__(self) -> str:
+        """One line: plant, preset, source, batch size, samples, time range and the names (never the arrays)."""
+        preset = self.meta.get("preset") if isinstance(self.meta, dict) else None
+        head = " ".join(filter(None, [self.plant or "(no plant)", f"preset={preset!r}" if preset else "",
+                                      f"({self.source})" if self.source else ""]))
+        runs = f"batch of {self.batch} runs x " if self.batch is not None else ""
+        span = f"t {self.t[0]:.6g}..{self.t[-1]:.6g} s" if len(self.t) else "t empty"
+        names = f"states ({', '.join(self.states)})"
+        if self.inputs:
+            names += f", inputs ({', '.join(self.inputs)})"
+        if self.signals:
+            names += f", signals ({', '.join(self.signals)})"
+        return f"<Trajectory {head}: {runs}{len(self.t)} samples, {span}, {names}>"
+
+    def _header_dict(self) -> dict:
+        return {"plant": self.plant, "source": self.source, "states": list(self.states),
+                "inputs": list(self.inputs), "signals": list(self.signals), "meta": self.meta}
+
     def _header(self) -> str:
-        return json.dumps({"plant": self.plant, "source": self.source, "states": self.states,
-                           "inputs": self.inputs, "signals": list(self.signals), "meta": self.meta})
+        return json.dumps(self._header_dict())
+
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's column names, in order: ``t``, the states, the inputs, the signals."""
+        return ("t",) + self.states + self.inputs + tuple(self.signals)
 
     def estimate_bytes(self) -> float:
         """At least how large ``save`` makes the file (``estimate_bytes``)."""
@@ -289,10 +310,48 @@ class Trajectory:
         return estimate_bytes(runs * len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
 
     def save(self, path, *, field: str = "output file") -> Path:
-        """Write ``.csv`` (one row per sample; the last row's inputs are empty) or ``.npz``, atomically.
-        The path is checked first (``check_output``): a missing directory, a directory, a read-only or
-        full file system fail before anything is written, naming ``path`` (``field``: what to call it).
-        A batch saves as ``.npz`` only (its arrays keep the batch axis); ``traj[i].save`` writes one run."""
+        """Write the trajectory to ``path``, a ``.csv`` or ``.npz`` file, whole or not at all.
+
+        A ``.npz`` holds the arrays ``t``, ``x``, ``u``, ``signal_<name>`` and a JSON ``header``. A
+        ``.csv`` is a plain table that ``pandas.read_csv(path)`` reads as it is: one header row of column
+        names (``columns()``: t, the states, the inputs, the signals), then one row per sample, floats
+        written by ``repr`` (exact: ``load`` gives the same bits back), the last row's inputs empty (an
+        input is held on [t[k], t[k+1]); there is none after the last sample). The metadata a table
+        cannot hold (plant, source, names, parameters, preset, dt) goes to a sidecar JSON file beside
+        it, named after the whole CSV name plus ``.json`` (``run.csv`` -> ``run.csv.json``,
+        ``sidecar_path``): the name ties it to exactly one CSV, so that it cannot be taken for, or
+        overwrite, a ``run.json`` of the user's or belong to a ``run.npz`` beside it, and a listing
+        sorts it next to its CSV. Both files are written to temporary names first and renamed only when
+        both are whole (the sidecar first, so that a new CSV always finds its sidecar); a failure or an
+        interrupt leaves neither file half-written nor any temporary behind.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file, ending in ``.csv`` or ``.npz`` (a batch: ``.npz`` only; its arrays keep the batch
+            axis; ``traj[i].save`` writes run i as a CSV).
+        field : str
+            What to call the path in an error message ("--out" for the CLI).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Raises
+        ------
+        OutputError
+            Before anything is written (``check_output``): a missing directory, a directory, another
+            suffix, a read-only or full file system, or a batch saved as CSV; while writing: any OSError,
+            naming ``path``, never the temporary name.
+
+        Examples
+        --------
+        >>> run = dynmodels.load("pendulum").simulate(t_final=0.1)
+        >>> run.save("run.csv")                     # also writes run.csv.json
+        >>> pandas.read_csv("run.csv").columns.tolist()
+        ['t', 'theta', 'theta_dot', 'u']
+        """
         suffixes = (".npz",) if self.batch is not None else (".csv", ".npz")
         if self.batch is not None and Path(os.fspath(path)).suffix.lower() == ".csv":
             raise OutputError(f"{field} {str(path)!r}: a batch of {self.batch} runs saves as .npz (a CSV holds "
@@ -303,37 +362,236 @@ class Trajectory:
             signals = {f"signal_{k}": v for k, v in self.signals.items()}
             return write_atomic(path, lambda fh: np.savez(fh, t=self.t, x=self.x, u=self.u,
                                                           header=np.array(self._header()), **signals), field)
-        return write_atomic(path, self._write_csv, field)
+        sidecar = sidecar_path(path)
+        header = dict(self._header_dict(), format=CSV_FORMAT, csv=path.name, columns=list(self.columns()),
+                      rows=len(self.t))
+        text = (json.dumps(header, indent=1) + "\n").encode()
+        placed = False
+        try:
+            with atomic_path(path, field) as tmp_csv:
+                with open(tmp_csv, "wb") as fh:
+                    self._write_csv(fh)
+                write_atomic(sidecar, lambda fh: fh.write(text), f"{field} {str(path)!r}'s metadata file")
+                placed = True
+        except BaseException:
+            if placed:  # the CSV's rename failed after the sidecar's: take the sidecar back
+                with contextlib.suppress(OSError):
+                    os.unlink(sidecar)
+            raise
+        return path
 
     def _write_csv(self, fh, rows_per_chunk: int = 4096) -> None:
-        """The CSV, streamed in chunks of rows (a long run's text is never all in memory at once);
+        """The CSV table, streamed in chunks of rows (a long run's text is never all in memory at once);
         floats by repr (exact), a NaN (the last row's inputs) as an empty field."""
         u = np.vstack([self.u, np.full((1, len(self.inputs)), np.nan)])
         table = np.column_stack([self.t, self.x, u, *self.signals.values()])
-        fh.write(f"# dynmodels trajectory {self._header()}\n".encode())
-        fh.write((",".join(("t",) + self.states + self.inputs + tuple(self.signals)) + "\n").encode())
+        fh.write((",".join(self.columns()) + "\n").encode())
         for i in range(0, len(table), rows_per_chunk):
             lines = (",".join(map(repr, row)) for row in table[i:i + rows_per_chunk].tolist())
             fh.write(("\n".join(lines).replace("nan", "") + "\n").encode())
 
     @classmethod
     def load(cls, path) -> Trajectory:
-        """Read a file written by :meth:`save`."""
-        path = Path(path)
+        """Read a file written by :meth:`save`: every array and every metadata field as saved, bit for bit.
+
+        A CSV is read with its sidecar ``<name>.csv.json``; a CSV of dynmodels 0.1's first format (its
+        metadata on a first ``# dynmodels trajectory {...}`` line, no sidecar) still reads.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A ``.csv`` or ``.npz`` file.
+
+        Returns
+        -------
+        Trajectory
+
+        Raises
+        ------
+        InputError
+            Naming the file and what is wrong with it: another suffix, a missing or unreadable file, an
+            NPZ that is truncated, corrupted or lacks an array, a CSV row that is not numbers or has
+            another number of columns, a CSV whose sidecar is missing, not JSON or describes other
+            columns or rows.
+
+        Examples
+        --------
+        >>> back = Trajectory.load("run.csv")
+        >>> back.plant, back.states
+        ('pendulum', ('theta', 'theta_dot'))
+        """
+        try:
+            path = Path(os.fspath(path))
+        except TypeError:
+            raise InputError(f"trajectory file must be a path ending in .csv or .npz, got {path!r}") from None
+        name = str(path)
         suffix = path.suffix.lower()
-        if suffix == ".npz":
-            with np.load(path) as data:
-                h = json.loads(str(data["header"]))
-                return cls(data["t"], data["x"], data["u"], tuple(h["states"]), tuple(h["inputs"]),
-                           h["plant"], h["source"], h["meta"],
-                           {k: data[f"signal_{k}"] for k in h.get("signals", [])})
-        if suffix == ".csv":
-            with open(path) as fh:
-                h = json.loads(fh.readline().removeprefix("# dynmodels trajectory "))
-            table = np.loadtxt(path, delimiter=",", skiprows=2, ndmin=2,
-                               converters=lambda s: float(s) if s.strip() else np.nan)
-            n, m = len(h["states"]), len(h["inputs"])
-            signals = {k: table[:, 1 + n + m + i] for i, k in enumerate(h.get("signals", []))}
-            return cls(table[:, 0], table[:, 1:1 + n], table[:-1, 1 + n:1 + n + m], tuple(h["states"]),
-                       tuple(h["inputs"]), h["plant"], h["source"], h["meta"], signals)
-        raise InputError(f"trajectory file {str(path)!r} must end in .csv or .npz")
+        if suffix not in (".csv", ".npz"):
+            raise InputError(f"trajectory file {name!r} must end in .csv or .npz")
+        _readable(path, f"trajectory file {name!r}")
+        try:
+            return _load_npz(cls, path) if suffix == ".npz" else _load_csv(cls, path)
+        except DynmodelsError:
+            raise
+        except OSError as err:
+            raise InputError(f"trajectory file {name!r} could not be read: {_reason(err)}") from err
+
+
+CSV_FORMAT = "dynmodels trajectory csv 2"  # the sidecar's "format": the CSV a plain table, the metadata beside it
+_OLD_CSV_HEADER = "# dynmodels trajectory "  # the first CSV format's metadata line
+
+
+def sidecar_path(path) -> Path:
+    """The metadata file of the CSV ``path``: its whole name plus ``.json`` (``run.csv`` -> ``run.csv.json``)."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def _readable(path: Path, what: str) -> None:
+    if not path.exists():
+        folder = path.parent
+        where = "" if folder.is_dir() else f" (its directory {str(folder)!r} does not exist)"
+        raise InputError(f"{what} does not exist{where}")
+    if path.is_dir():
+        raise InputError(f"{what} is a directory, not a file")
+
+
+def _header_fields(h, what: str) -> dict:
+    """The header dict checked: the names a list of strings, meta a dict."""
+    if not isinstance(h, dict):
+        raise InputError(f"{what} is not a dynmodels trajectory header (a JSON object), got {type(h).__name__}")
+    for key in ("states", "inputs"):
+        names = h.get(key)
+        if not isinstance(names, list) or not all(isinstance(v, str) for v in names):
+            raise InputError(f"{what}: {key!r} must be a list of names, got {names!r}")
+    signals = h.get("signals", [])
+    if not isinstance(signals, list) or not all(isinstance(v, str) for v in signals):
+        raise InputError(f"{what}: 'signals' must be a list of names, got {signals!r}")
+    if not isinstance(h.get("meta", {}), dict):
+        raise InputError(f"{what}: 'meta' must be an object, got {h.get('meta')!r}")
+    return {"plant": str(h.get("plant", "")), "source": str(h.get("source", "")), "states": tuple(h["states"]),
+            "inputs": tuple(h["inputs"]), "signals": tuple(signals), "meta": h.get("meta", {})}
+
+
+def _json(text: str, what: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise InputError(f"{what} is not JSON: {err.msg} at line {err.lineno}, column {err.colno}") from None
+
+
+def _load_npz(cls, path: Path) -> Trajectory:
+    import zipfile
+    import zlib
+
+    name = str(path)
+    what = f"trajectory file {name!r}"
+    with open(path, "rb") as fh:
+        magic = fh.read(4)
+    if not magic:
+        raise InputError(f"{what} is empty (0 bytes): not an NPZ archive")
+    if magic not in (b"PK\x03\x04", b"PK\x05\x06"):  # np.load would take any other file for a pickle
+        raise InputError(f"{what} is not an NPZ archive (it does not start with the ZIP signature PK): "
+                         "another kind of file, or corrupted")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()  # every member's CRC-32: corruption inside the data shows here
+    except (zipfile.BadZipFile, EOFError, zlib.error) as err:
+        raise InputError(f"{what} is truncated or corrupted (not a whole NPZ archive: {err})") from None
+    except ValueError as err:  # a damaged member header: a name that does not decode, a bad field
+        raise InputError(f"{what} is corrupted (a damaged ZIP member header: {err})") from None
+    try:
+        if bad is not None:
+            raise InputError(f"{what} is corrupted: the bytes of its array {bad.removesuffix('.npy')!r} fail "
+                             "their CRC-32 check")
+        with np.load(path, allow_pickle=False) as data:
+            missing = [k for k in ("t", "x", "u", "header") if k not in data.files]
+            if missing:
+                raise InputError(f"{what} is not a dynmodels trajectory: it has no array "
+                                 f"{', '.join(map(repr, missing))} (arrays: {', '.join(data.files) or 'none'})")
+            h = _header_fields(_json(str(data["header"]), f"{what}'s header"), f"{what}'s header")
+            absent = [k for k in h["signals"] if f"signal_{k}" not in data.files]
+            if absent:
+                raise InputError(f"{what}: its header names the signal {absent[0]!r} but it has no array "
+                                 f"'signal_{absent[0]}'")
+            arrays = {k: data[k] for k in ("t", "x", "u")}
+            signals = {k: data[f"signal_{k}"] for k in h["signals"]}
+    except DynmodelsError:
+        raise
+    except (zipfile.BadZipFile, EOFError, zlib.error) as err:
+        raise InputError(f"{what} is truncated or corrupted (not a whole NPZ archive: {err})") from None
+    except ValueError as err:  # np.load's "Cannot load file containing pickled data", a bad .npy header
+        raise InputError(f"{what} is not a dynmodels NPZ trajectory: {err}") from None
+    return _build(cls, what, arrays["t"], arrays["x"], arrays["u"], h, signals)
+
+
+def _build(cls, what, t, x, u, h, signals) -> Trajectory:
+    try:
+        return cls(t, x, u, h["states"], h["inputs"], h["plant"], h["source"], h["meta"], signals)
+    except ValueError as err:
+        raise InputError(f"{what}: its arrays do not fit together: {err}") from None
+
+
+def _load_csv(cls, path: Path) -> Trajectory:
+    name = str(path)
+    what = f"trajectory file {name!r}"
+    sidecar = sidecar_path(path)
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        first = fh.readline()
+    if first.startswith(_OLD_CSV_HEADER):  # the first format: the metadata on the first line, then the names
+        h = _header_fields(_json(first.removeprefix(_OLD_CSV_HEADER), f"{what}'s header line"),
+                           f"{what}'s header line")
+        skip = 2
+    else:
+        side = f"its metadata file {str(sidecar)!r}"
+        if not sidecar.is_file():
+            raise InputError(f"{what}: {side} is missing (Trajectory.save writes the plant, names and "
+                             "parameters there, beside the CSV; a CSV alone is a plain table: read it with "
+                             "pandas.read_csv)")
+        try:
+            text = sidecar.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            raise InputError(f"{what}: {side} could not be read: {_reason(err)}") from None
+        raw = _json(text, f"{what}: {side}")
+        h = _header_fields(raw, f"{what}: {side}")
+        expected = ("t",) + h["states"] + h["inputs"] + h["signals"]
+        names = tuple(first.rstrip("\r\n").split(","))
+        if names != expected:
+            raise InputError(f"{what}: its header row {','.join(names)!r} is not the columns its metadata file "
+                             f"names, {','.join(expected)!r} (is {sidecar.name!r} another run's?)")
+        skip = 1
+    n, m, s = len(h["states"]), len(h["inputs"]), len(h["signals"])
+    width = 1 + n + m + s
+    try:
+        table = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2, dtype=np.float64,
+                           converters=lambda v: float(v) if v.strip() else np.nan)
+    except ValueError:
+        raise InputError(f"{what}: {_bad_row(path, skip, width)}") from None
+    if table.shape[0] == 0:
+        raise InputError(f"{what} has no rows of numbers below its header")
+    if table.shape[1] != width:
+        raise InputError(f"{what}: its rows have {table.shape[1]} numbers; its metadata names {width} columns")
+    if skip == 1 and raw.get("rows") is not None and raw["rows"] != table.shape[0]:
+        raise InputError(f"{what} has {table.shape[0]} rows; its metadata file says {raw['rows']} "
+                         "(truncated, or another run's metadata)")
+    signals = {k: table[:, 1 + n + m + i] for i, k in enumerate(h["signals"])}
+    return _build(cls, what, table[:, 0], table[:, 1:1 + n], table[:-1, 1 + n:1 + n + m], h, signals)
+
+
+def _bad_row(path: Path, skip: int, width: int) -> str:
+    """Which line of a CSV numpy could not read, and why (found again line by line: numpy's message counts
+    rows its own way)."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for number, line in enumerate(fh, 1):
+            if number <= skip or not line.strip():
+                continue
+            fields = line.rstrip("\r\n").split(",")
+            if len(fields) != width:
+                return f"line {number} has {len(fields)} fields, not the {width} of the header"
+            for column, value in enumerate(fields, 1):
+                try:
+                    if value.strip():
+                        float(value)
+                except ValueError:
+                    return f"line {number}, column {column}: {value[:40]!r} is not a number"
+    return "a row is not numbers"

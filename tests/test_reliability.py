@@ -2,10 +2,12 @@
 with the messages they get. ``docs/errors.md`` is this table with the messages as raised: regenerate
 it with ``make docs`` (DYNMODELS_WRITE_DOCS=1), and the test below fails when it is stale."""
 
+import contextlib
 import copy
 import multiprocessing
 import os
 import pickle
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +58,23 @@ CASES = [
     # output files
     ('load("pendulum").simulate(t_final=0.1).save("no/such/folder/run.csv")', OutputError, r"'no/such/folder/run.csv'"),
     ('load("pendulum").simulate(t_final=0.1).save("run.txt")', InputError, r"must end in .csv or .npz"),
+    # reading a file back (the files are made by the helpers below, in a fresh temporary folder)
+    ('Trajectory.load("missing.npz")', InputError, r"^trajectory file 'missing.npz' does not exist$"),
+    ('Trajectory.load("run.txt")', InputError, r"^trajectory file 'run.txt' must end in .csv or .npz$"),
+    ('Trajectory.load(truncated("run.npz"))', InputError,
+     r"^trajectory file 'run.npz' is truncated or corrupted \(not a whole NPZ archive"),
+    ('Trajectory.load(corrupted("run.npz"))', InputError,
+     r"^trajectory file 'run.npz' is corrupted: the bytes of its array 'x' fail their CRC-32 check$"),
+    ('Trajectory.load(not_an_archive("run.npz"))', InputError,
+     r"^trajectory file 'run.npz' is not an NPZ archive \(it does not start with the ZIP signature PK\)"),
+    ('Trajectory.load(with_a_bad_row("run.csv"))', InputError,
+     r"^trajectory file 'run.csv': line 4, column 2: 'oops' is not a number$"),
+    ('Trajectory.load(with_a_short_row("run.csv"))', InputError,
+     r"^trajectory file 'run.csv': line 4 has 3 fields, not the 4 of the header$"),
+    ('Trajectory.load(without_its_sidecar("run.csv"))', InputError,
+     r"^trajectory file 'run.csv': its metadata file 'run.csv.json' is missing"),
+    ('Trajectory.load(with_a_sidecar_not_json("run.csv"))', InputError,
+     r"^trajectory file 'run.csv': its metadata file 'run.csv.json' is not JSON: Expecting"),
     # smaller edges
     ('load("pendulum").simulate(u=lambda t: [0.0])', InputError, r"u must be a callable u\(t, x\)"),
     ('load("logistic").simulate(u=[1.0])', InputError, r"logistic has no inputs; u must be None"),
@@ -63,8 +82,59 @@ CASES = [
 ]
 
 
+def _saved(name):
+    return dynmodels.load("pendulum").simulate(t_final=0.1).save(name)
+
+
+def _truncated(name):
+    data = _saved(name).read_bytes()
+    Path(name).write_bytes(data[:len(data) // 2])
+    return name
+
+
+def _corrupted(name):
+    path = _saved(name)
+    data = bytearray(path.read_bytes())
+    at = data.index(b"x.npy") + 200  # inside the array x's bytes, past its member and .npy headers
+    data[at:at + 8] = b"\x00" * 8 if data[at:at + 8] != b"\x00" * 8 else b"\xff" * 8
+    path.write_bytes(bytes(data))
+    return name
+
+
+def _not_an_archive(name):
+    Path(name).write_text("t,theta\n0.0,1.0\n")
+    return name
+
+
+def _edited_row(name, edit):
+    lines = _saved(name).read_text().splitlines()
+    lines[3] = edit(lines[3])  # line 4 of the file: the third sample
+    Path(name).write_text("\n".join(lines) + "\n")
+    return name
+
+
+def _without_its_sidecar(name):
+    os.unlink(str(_saved(name)) + ".json")
+    return name
+
+
+def _with_a_sidecar_not_json(name):
+    Path(str(_saved(name)) + ".json").write_text("{plant: pendulum}")
+    return name
+
+
+NAMESPACE = {"load": dynmodels.load, "np": np, "Trajectory": dynmodels.Trajectory, "truncated": _truncated,
+             "corrupted": _corrupted, "not_an_archive": _not_an_archive,
+             "with_a_bad_row": lambda n: _edited_row(n, lambda line: line.replace(line.split(",")[1], "oops")),
+             "with_a_short_row": lambda n: _edited_row(n, lambda line: line.rsplit(",", 1)[0]),
+             "without_its_sidecar": _without_its_sidecar, "with_a_sidecar_not_json": _with_a_sidecar_not_json}
+
+
 def _run(code):
-    return eval(code, {"load": dynmodels.load, "np": np})
+    """Run a case in a fresh temporary folder: the files it makes or names are relative to it, so that the
+    messages (and docs/errors.md) are the same everywhere."""
+    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):
+        return eval(code, dict(NAMESPACE))
 
 
 @pytest.mark.parametrize("code, error, pattern", CASES, ids=[c[0] for c in CASES])
@@ -77,6 +147,9 @@ def _table() -> str:
     lines = ["# Bad inputs and what they get", "",
              "Generated from `tests/test_reliability.py` (`make docs`); every row is a test. Each error is a",
              "`dynmodels.DynmodelsError` whose message names the field and what was expected.", "",
+             "Each row runs in an empty folder. In the rows that read a file back, `truncated(NAME)`,",
+             "`corrupted(NAME)`, `with_a_bad_row(NAME)` and the like save a 0.1 s pendulum run as NAME",
+             "(a CSV with its sidecar NAME.json) and then damage it as they say.", "",
              "| call | error | message |", "| --- | --- | --- |"]
     for code, error, _ in CASES:
         try:
