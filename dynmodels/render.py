@@ -163,21 +163,74 @@ GHOST_TINT = np.array([0.55, 0.75, 1.0])  # a pale blue, whatever the body's own
 
 def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None,
            ghost=False, overlay=True, speed=None):
-    """The video frames (H, W, 3) uint8 of a run of ``plant``: the same held input as ``simulate``.
-    A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work.
+    """The video frames of a run of ``plant``: the same held input as ``simulate``.
 
-    ``seconds`` is the simulated length; ``speed`` (None: the plant's ``video_speed``) the simulated
-    seconds per second of video: frame j shows the run at j * speed / fps (``frame_steps``), so there are
-    round(seconds / speed * fps) + 1 frames, and 0.5 s of the stepper at 0.1 (slow motion x1/10) play
-    for 5 s at ``fps``. The steps are ``simulate``'s whatever the speed; the overlay states a speed
-    other than 1. An animated plot (a plant that is not MuJoCo's) takes the speed too: it is drawn at
-    fps / speed frames per simulated second, and a speed other than 1 is written in its top-right corner.
+    A run whose frames would not fit the memory cap (``dynmodels.limits``) fails before any work. To
+    write a file in one call, use ``video``.
 
-    ``ghost``: a translucent second body (pale blue, ``GHOST_ALPHA``) driven by the book's ODE
-    (``plant.reference``: the design model, from the same x0 with the same inputs; a feedback ``u``
-    closes its own loop on it), drawn with MuJoCo's geometry over MuJoCo's run, so the two coincide
-    where the book's model is the physics and part where it is not. ``overlay``: the time, the book
-    states and the inputs written in the frame's corner (and which body is which with a ghost)."""
+    Frame j shows the run at the simulated time j * speed / fps (``frame_steps``), so there are
+    round(seconds / speed * fps) + 1 frames, and 0.5 s of the stepper at speed 0.1 (slow motion x1/10)
+    plays for 5 s at ``fps``. The steps are ``simulate``'s whatever the speed; the overlay states a speed
+    other than 1. A plant that is not MuJoCo's renders as an animated plot (``dynmodels.plot.animate``),
+    drawn at fps / speed frames per simulated second, a speed other than 1 written in its top-right
+    corner.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant to run (``dynmodels.load``).
+    x0 : array_like, optional
+        The initial book state; None: ``plant.x0``.
+    seconds : float, optional
+        The simulated length of the run (``t_final`` in ``simulate`` and ``video``); None: the plant's
+        ``t_final``. A MuJoCo plant's run is rounded to whole steps (``run_seconds``).
+    u : None, array_like or callable, optional
+        The input, as in ``simulate``: None (zero), a constant vector, an (N, m) array on
+        ``plant.grid(run_seconds(plant, seconds))``, or a feedback law ``u(t, x)`` of the book state,
+        each held over the step.
+    fps : float, default 30
+        Frames per second of video.
+    size : (int, int), default (640, 480)
+        (width, height) in pixels, between 16x16 and 1280x720.
+    camera : str, optional
+        A named camera of the MuJoCo model; None: ``plant.video_camera``, else the model's first.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frame (``progress_bar``).
+    ghost : bool, default False
+        Draw a translucent second body (pale blue, ``GHOST_ALPHA``) driven by the book's ODE
+        (``plant.reference``: the design model, from the same x0 with the same inputs; a feedback ``u``
+        closes its own loop on it), MuJoCo's geometry over MuJoCo's run: the two coincide where the
+        book's model is the physics and part where it is not. MuJoCo plants only.
+    overlay : bool, default True
+        Write the time, the book states and the inputs in the frame's corner (and which body is which
+        with a ghost).
+    speed : float, optional
+        Simulated seconds per second of video (0.1: slow motion x1/10); None: ``plant.video_speed``.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        The frames, each (height, width, 3) uint8.
+
+    Raises
+    ------
+    InputError
+        A bad fps, size, seconds, speed or camera, frames beyond the memory cap, or ``ghost`` for a
+        plant that MuJoCo does not run (before any work).
+    SimulationError
+        The run is not the physics (``simulate``'s checks; MuJoCo's warnings quoted).
+    RenderError
+        No offscreen OpenGL context could be made (EGL, then OSMesa).
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import render
+    >>> images = render.frames(dynmodels.load("pendulum"), x0=[1.0, 0.0], seconds=1.0, fps=10,
+    ...                        size=(160, 120))
+    >>> len(images), images[0].shape
+    (11, (120, 160, 3))
+    """
     fps, width, height = check_video_args(fps, size, seconds)
     speed = video_speed(plant, speed)
     seconds = plant.t_final if seconds is None else float(seconds)
@@ -409,8 +462,44 @@ def check_even(width: int, height: int, suffix: str, what: str = "size", gif: bo
 
 
 def write(path, images, fps, *, field: str = "output file") -> Path:
-    """Write an .mp4 (H.264, yuv420p: even sizes only) or .gif with mediapy, to a temporary name and
-    then renamed: whole or not at all. The path is checked first (``check_output``)."""
+    """Write frames to an .mp4 (H.264, yuv420p: even sizes only) or .gif with mediapy, whole or not at all.
+
+    The path is checked first (``check_output``: its directory exists, it can be written and the file
+    fits), then the file is written to a temporary name and renamed.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file, ending in .mp4 or .gif.
+    images : sequence of numpy.ndarray
+        The frames, each (height, width, 3) uint8 (``frames``).
+    fps : float
+        Frames per second of the file.
+    field : str, default "output file"
+        What error messages call ``path`` (the CLI: -o).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+
+    Raises
+    ------
+    OutputError
+        The path cannot be written: a missing directory, a directory, a wrong suffix, a read-only or
+        full file system.
+    InputError
+        No frames, or an MP4 of odd width or height.
+
+    Examples
+    --------
+    >>> import dynmodels, tempfile, pathlib
+    >>> from dynmodels import render
+    >>> images = render.frames(dynmodels.load("pendulum"), seconds=0.5, fps=10, size=(160, 120))
+    >>> out = render.write(pathlib.Path(tempfile.mkdtemp()) / "pendulum.mp4", images, 10)
+    >>> out.suffix
+    '.mp4'
+    """
     import imageio_ffmpeg
     import mediapy
 
@@ -425,6 +514,91 @@ def write(path, images, fps, *, field: str = "output file") -> Path:
     with atomic_path(path, field) as tmp:
         mediapy.write_video(tmp, images, fps=fps, **codec)
     return path
+
+
+def video(plant, path, x0=None, u=None, t_final=None, fps=30, size=(640, 480), camera=None, ghost=False,
+          overlay=True, speed=None, progress=None) -> Path:
+    """Render a run of ``plant`` and write it to an .mp4 or .gif, in one call: ``frames`` then ``write``.
+
+    The run is the same held input as ``simulate`` (``u`` may be a feedback law ``u(t, x)``), so a
+    closed loop of one's own renders as it simulates. Everything that can be checked is checked before
+    the first frame: the arguments, the memory of the frames, and the output path (its directory, its
+    suffix, an MP4's even size, room for the file). The file is written to a temporary name and renamed:
+    whole or not at all.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant to run (``dynmodels.load``).
+    path : str or os.PathLike
+        The output file, ending in .mp4 (H.264, yuv420p: even width and height) or .gif.
+    x0 : array_like, optional
+        The initial book state; None: ``plant.x0``.
+    u : None, array_like or callable, optional
+        The input, as in ``simulate``: None (zero), a constant vector, an (N, m) array on
+        ``plant.grid(run_seconds(plant, t_final))``, or a feedback law ``u(t, x)`` of the book state.
+    t_final : float, optional
+        The simulated length of the run; None: the plant's ``t_final``.
+    fps : float, default 30
+        Frames per second of video.
+    size : (int, int), default (640, 480)
+        (width, height) in pixels, between 16x16 and 1280x720.
+    camera : str, optional
+        A named camera of the MuJoCo model; None: ``plant.video_camera``.
+    ghost : bool, default False
+        Draw the book's ODE as a translucent second body (MuJoCo plants; see ``frames``).
+    overlay : bool, default True
+        Write the time, the states and the inputs in the frame's corner.
+    speed : float, optional
+        Simulated seconds per second of video; None: ``plant.video_speed``.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frame (``progress_bar``).
+
+    Returns
+    -------
+    pathlib.Path
+        The written file; it holds round(t_final / speed * fps) + 1 frames.
+
+    Raises
+    ------
+    OutputError
+        The path cannot be written (a missing directory, a directory, a suffix other than .mp4 or
+        .gif, a read-only or full file system), before any rendering.
+    InputError
+        A bad fps, size, t_final, speed or camera, an odd size for an MP4, or frames beyond the memory
+        cap (``dynmodels.limits``), before any rendering.
+    SimulationError
+        The run is not the physics (``simulate``'s checks).
+    RenderError
+        No offscreen OpenGL context could be made.
+
+    Examples
+    --------
+    A balancing law on the frictionless cart-pole, 1 s at 10 frames per second:
+
+    >>> import tempfile, pathlib
+    >>> import numpy as np, dynmodels
+    >>> from dynmodels import render
+    >>> p = dynmodels.load("cartpole", "frictionless")
+    >>> law = lambda t, x: [np.dot([47.8, 12.7, 3.2, 5.8], x)]  # u = -K x, an LQR gain
+    >>> out = render.video(p, pathlib.Path(tempfile.mkdtemp()) / "cartpole.mp4", x0=[0.1, 0, 0, 0], u=law,
+    ...                    t_final=1.0, fps=10, size=(160, 120))
+    >>> out.name
+    'cartpole.mp4'
+    """
+    names = ("t_final", "fps", "size")
+    rate, width, height = check_video_args(fps, size, t_final, names=("fps", "size", "t_final"))
+    speed = video_speed(plant, speed)
+    seconds = plant.t_final if t_final is None else float(t_final)
+    check_budget(plant, seconds, rate, (width, height), names=names, speed=speed)
+    suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
+    # the path before the frames: a typo in a folder name must not cost a whole render
+    check_output(path, SUFFIXES, estimate_bytes(frame_count(seconds, rate, speed), width, height, suffix),
+                 field="path")
+    check_even(width, height, suffix)
+    images = frames(plant, x0=x0, seconds=seconds, u=u, fps=rate, size=(width, height), camera=camera,
+                    progress=progress, ghost=ghost, overlay=overlay, speed=speed)
+    return write(path, images, rate, field="path")
 
 
 def progress_bar(stream=sys.stderr, width=30):

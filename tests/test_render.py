@@ -305,3 +305,48 @@ def test_the_tour_plays_each_video_at_its_plants_speed(tmp_path, monkeypatch):
     monkeypatch.setattr(plant_class("pendulum"), "video_speed", 0.5)
     assert tour.run(tmp_path, plants=["pendulum"], fps=5.0, size=(64, 48), seconds=1.0) == 0
     assert len(mediapy.read_video(tmp_path / "pendulum.mp4")) == 11
+
+
+def test_video_writes_a_closed_loop_run_that_decodes_with_its_frame_count(tmp_path):
+    """render.video: a feedback law's run (the same held input as simulate), 1 s at 12 fps, is
+    round(1 * 12) + 1 = 13 frames in the file, the frames of render.frames for the same run."""
+    import mediapy
+
+    p = dynmodels.load("cartpole", "frictionless")
+    gain = np.array([47.8, 12.7, 3.2, 5.8])  # u = -K x, an LQR gain of the upright
+    law = lambda t, x: [gain @ x]  # noqa: E731
+    out = render.video(p, tmp_path / "loop.mp4", x0=[0.2, 0, 0, 0], u=law, t_final=1.0, fps=12, size=(96, 64))
+    assert out == tmp_path / "loop.mp4" and sorted(os.listdir(tmp_path)) == ["loop.mp4"]  # no temporary left
+    back = mediapy.read_video(out)
+    assert back.shape == (13, 64, 96, 3)
+    images = render.frames(p, x0=[0.2, 0, 0, 0], seconds=1.0, u=law, fps=12, size=(96, 64))
+    # H.264 is lossy: the decoded frames are close to the rendered ones, not equal
+    assert np.abs(back.astype(float) - np.asarray(images, float)).mean() < 6
+    run = p.simulate(x0=[0.2, 0, 0, 0], t_final=1.0, u=law)
+    assert abs(run["theta"][-1]) < 0.5 * 0.2  # the loop the video shows balances the stick
+
+
+def test_video_gif_and_the_plot_of_a_scipy_plant(tmp_path):
+    import mediapy
+
+    out = render.video(dynmodels.load("first_order"), tmp_path / "x.gif", t_final=1.0, fps=5, size=(80, 60))
+    assert len(mediapy.read_video(out)) == 6
+
+
+def test_video_checks_the_path_before_rendering(tmp_path, monkeypatch):
+    def never(*args, **kwargs):
+        raise AssertionError("rendered before the path was checked")
+
+    monkeypatch.setattr(render, "frames", never)
+    p = dynmodels.load("pendulum")
+    with pytest.raises(dynmodels.OutputError, match=r"path .*missing.*does not exist"):
+        render.video(p, tmp_path / "missing" / "p.mp4", t_final=0.5)
+    with pytest.raises(dynmodels.OutputError, match=r"must end in"):
+        render.video(p, tmp_path / "p.avi", t_final=0.5)
+    with pytest.raises(dynmodels.InputError, match="even width and height"):
+        render.video(p, tmp_path / "p.mp4", t_final=0.5, size=(65, 48))
+    with pytest.raises(dynmodels.InputError, match=r"t_final \(the video's length\) must be a finite number > 0"):
+        render.video(p, tmp_path / "p.mp4", t_final=-1.0)
+    with pytest.raises(dynmodels.InputError, match="frames.*shorten t_final"):
+        render.video(p, tmp_path / "p.mp4", t_final=1e9)
+    assert os.listdir(tmp_path) == []
