@@ -3,7 +3,11 @@ whole or not at all, a plain pandas.read_csv of the CSV, the one-line repr, and 
 
 import json
 import os
+import subprocess
+import sys
+from pathlib import Path
 
+import imageio_ffmpeg
 import numpy as np
 import pandas as pd
 import pytest
@@ -170,3 +174,47 @@ def test_a_sidecar_of_another_run_is_refused(tmp_path):
     os.replace(tmp_path / "c.csv.json", tmp_path / "d.csv.json")
     with pytest.raises(InputError, match=r"'.*d\.csv' has 11 rows; its metadata file says 21"):
         Trajectory.load(tmp_path / "d.csv")
+
+
+# --- reading back the videos dynmodels writes: mediapy finds the ffmpeg that imageio-ffmpeg ships ------
+VIDEO = Path(__file__).parent.parent / "renders" / "pendulum.mp4"
+
+
+def _python(code, path=None, **env):
+    """Run ``code`` in a fresh interpreter whose PATH is ``path`` (default: only the system's folders and no
+    ffmpeg there); prints of the code come back."""
+    if path is None:
+        path = os.pathsep.join(d for d in ("/usr/bin", "/bin") if not os.path.exists(os.path.join(d, "ffmpeg")))
+    environ = {k: v for k, v in os.environ.items() if k != "IMAGEIO_FFMPEG_EXE"}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env={**environ, "PATH": path, **env})
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split("\n")
+
+
+def test_mediapy_reads_our_mp4_without_ffmpeg_on_path():
+    bundled = imageio_ffmpeg.get_ffmpeg_exe()
+    frames = imageio_ffmpeg.count_frames_and_secs(str(VIDEO))[0]  # ffmpeg's own count, to compare with
+    assert frames > 10
+    read = f"v = mediapy.read_video({str(VIDEO)!r}); print(v.shape, v.dtype, mediapy._config.ffmpeg_name_or_path)"
+    for first in ("import dynmodels, mediapy", "import mediapy, dynmodels"):  # in either order
+        out = _python(f"import shutil, sys\nassert shutil.which('ffmpeg') is None\n{first}\n{read}")
+        assert out[0] == f"({frames}, 480, 640, 3) uint8 {bundled}", first
+    # import dynmodels alone leaves mediapy unimported (it costs ~0.5 s)
+    assert _python("import sys, dynmodels\nprint('mediapy' in sys.modules)")[0] == "False"
+
+
+def test_a_users_own_ffmpeg_is_left_alone(tmp_path):
+    show = "print(mediapy._config.ffmpeg_name_or_path)"
+    # mediapy.set_ffmpeg before dynmodels: kept
+    assert _python(f"import mediapy\nmediapy.set_ffmpeg('/opt/my/ffmpeg')\nimport dynmodels\n{show}")[0] == \
+        "/opt/my/ffmpeg"
+    # $IMAGEIO_FFMPEG_EXE: the one mediapy gets
+    exe = tmp_path / "my-ffmpeg"
+    exe.symlink_to(imageio_ffmpeg.get_ffmpeg_exe())
+    assert _python(f"import dynmodels, mediapy\n{show}", IMAGEIO_FFMPEG_EXE=str(exe))[0] == str(exe)
+    # an ffmpeg on PATH: mediapy's own default ("ffmpeg", looked up on PATH) stays
+    (tmp_path / "ffmpeg").symlink_to(imageio_ffmpeg.get_ffmpeg_exe())
+    out = _python(f"import dynmodels, mediapy\n{show}\nprint(len(mediapy.read_video({str(VIDEO)!r})))",
+                  path=os.pathsep.join([str(tmp_path), "/usr/bin", "/bin"]))
+    assert out[:2] == ["ffmpeg", str(imageio_ffmpeg.count_frames_and_secs(str(VIDEO))[0])]
