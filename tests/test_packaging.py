@@ -46,7 +46,15 @@ def _declared_distributions(*extras: str) -> set[str]:
     import tomllib
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    specs = project["dependencies"] + [s for e in extras for s in project["optional-dependencies"][e]]
+    specs, todo, seen = list(project["dependencies"]), list(extras), set()
+    while todo:  # an extra may name others: test = ["dynmodels[docs,ray]", ...]
+        extra = todo.pop()
+        for spec in project["optional-dependencies"][extra] if extra not in seen else ():
+            if spec.startswith("dynmodels["):
+                todo += spec[len("dynmodels["):spec.index("]")].split(",")
+            else:
+                specs.append(spec)
+        seen.add(extra)
     return {re.split(r"[<>=!~\[; ]", s, maxsplit=1)[0].lower().replace("_", "-") for s in specs}
 
 
@@ -106,3 +114,20 @@ def test_the_core_needs_no_extra():
         only_extra = _declared_distributions(extra) - core
         for module in _third_party_imports(ROOT / "dynmodels", nested=False):
             assert not {d.lower().replace("_", "-") for d in owners.get(module, [])} & only_extra, module
+
+
+def _lock(name: str) -> dict[str, str]:
+    lines = (ROOT / name).read_text().splitlines()
+    pins = dict(line.split("==") for line in lines if line and not line.startswith("#"))
+    return {k.lower().replace("_", "-"): v for k, v in pins.items()}
+
+
+def test_the_runtime_lock_is_the_core_and_the_dev_lock_adds_to_it():
+    """requirements.lock holds no test, docs or Ray tool (`make install` is a library's install), and
+    requirements-dev.lock pins every runtime package at the runtime lock's version."""
+    runtime, dev = _lock("requirements.lock"), _lock("requirements-dev.lock")
+    assert runtime["mujoco"] == dev["mujoco"] == "4.0.1"
+    assert not {"ray", "playwright", "hypothesis", "ruff", "pytest", "mkdocs", "ipykernel"} & set(runtime)
+    assert {name: dev.get(name) for name in runtime} == runtime
+    assert _declared_distributions() <= set(runtime)
+    assert _declared_distributions(*_extras()) - {"dynmodels"} <= set(dev)
