@@ -28,12 +28,28 @@ is for Gymnasium's MuJoCo renderer, which it imports) and passes ``check_env`` o
   (shimmy writes control_timestep * 1000 into the metadata its class shares).
 
 Spaces: the observation is a ``Dict`` of float64 Boxes, one per dm_control observation (Gymnasium keeps
-the Dict's keys sorted; ``gymnasium.wrappers.FlattenObservation`` gives one flat Box, and
-``environment_kwargs={"flat_observation": True}`` a Dict of one, bounds concatenated); the action is
+the Dict's keys sorted); the action is
 ``Box(-1, 1, (n,), float64)``, dm_control's normalised action unchanged (the Task scales it). Seeding:
 ``reset(seed=s)`` gives the task a fresh ``numpy.random.RandomState(s)``, as ``task_kwargs={"random": s}``
 does, so the episode is the dm_control one bit for bit; ``reset()`` continues the stream. Episode end:
 dm_control's time limit (discount 1) is ``truncated=True``; a discount of 0 would be ``terminated``.
+
+A flat observation for RL libraries that take one Box (Stable-Baselines3's MlpPolicy, CleanRL, ...):
+``gymnasium.make(id, flatten=True)``. The observation is then one float64 Box, the Dict's entries
+concatenated in the Dict's (sorted) key order, each entry's elements in order, with their bounds: exactly
+what ``gymnasium.wrappers.FlattenObservation`` (``gymnasium.spaces.flatten``) makes of the Dict, done inside
+the environment, so that ``check_env(env.unwrapped)`` and pickling see it too. ``env.unwrapped.
+observation_labels`` names each element (``"position[0]"``, ...)::
+
+    >>> env = gymnasium.make("dynmodels/cartpole-balance-v0", flatten=True)
+    >>> env.observation_space
+    Box([-inf  -1.  -1. -inf -inf], [inf  1.  1. inf inf], (5,), float64)
+    >>> env.unwrapped.observation_labels
+    ('position[0]', 'position[1]', 'position[2]', 'velocity[0]', 'velocity[1]')
+
+Wrapping the Dict environment yourself, ``gymnasium.wrappers.FlattenObservation(gymnasium.make(id))``,
+gives the same vectors. ``environment_kwargs={"flat_observation": True}`` is dm_control's own flattening:
+a Dict of one Box, ``"observations"``, in dm_control's (not sorted) order.
 """
 
 from __future__ import annotations
@@ -178,6 +194,8 @@ def observation_space(env):
 
 
 def _define_env_class():
+    import numpy as np
+    from gymnasium import spaces
     from gymnasium.utils import EzPickle
     from shimmy.dm_control_compatibility import DmControlCompatibilityV0
 
@@ -185,19 +203,87 @@ def _define_env_class():
     from .errors import InputError
 
     class DynmodelsEnv(DmControlCompatibilityV0):
-        """A dynmodels task as a Gymnasium environment (shimmy's dm_control wrapper, with bounded Boxes):
-        ``plant``, ``task``, ``task_kwargs``, ``environment_kwargs`` and ``visualize_reward`` as for
-        ``dynmodels.suite.load``; ``render_kwargs`` as for dm_control's ``Physics.render`` (height 240,
-        width 320 and camera 0 unless given; ``multi_camera`` draws every camera)."""
+        """A dynmodels task as a Gymnasium environment: ``gymnasium.make("dynmodels/<plant>-<task>-v0")``.
+
+        shimmy's dm_control wrapper, with bounded Boxes: each step is the dm_control environment's step
+        (``dynmodels.suite.load(plant, task)``), bit for bit. ``dynmodels.gym.tasks()`` lists the tasks;
+        ``dynmodels info PLANT`` describes a plant's.
+
+        ## Action Space
+
+        ``Box(-1, 1, (n,), float64)``, n the inputs the task drives (dm_control's ``action_spec``: 1 for
+        most tasks, the cart-pole's cart force say; 2 for the stepper's two phase voltages and theta_r's
+        torque and force; the quarter car's road input is the task's, not the agent's): dm_control's
+        normalised action, which the Task scales onto the plant's input range and clips (an action beyond
+        [-1, 1] acts as the nearest bound).
+
+        ## Observation Space
+
+        A ``Dict`` of float64 Boxes, one per dm_control observation of the task, keys sorted (the
+        pendulum's swing-up: ``orientation`` (2,) = (cos theta, sin theta) in [-1, 1], ``velocity`` (1,);
+        the others' ``state`` is the book state, beside a ``target``, ``load``, ``speed_error``,
+        ``discomfort`` or ``lane_error``). Bounds come from the Task's ``bounds`` (cosines and sines in
+        [-1, 1], targets in the range they are drawn from), -inf..inf elsewhere. With ``flatten=True``:
+        one ``Box``, those entries concatenated in sorted key order (``observation_labels`` names each
+        element), as ``gymnasium.wrappers.FlattenObservation`` makes it.
+
+        ## Rewards
+
+        The task's dm_control reward, in [0, 1] every step (``dm_control.utils.rewards.tolerance``: 1 in
+        the task's goal region, e.g. the pendulum within 8 degrees of upright, less or 0 outside it).
+
+        ## Starting State
+
+        Drawn by the task from its ``numpy.random.RandomState``: ``reset(seed=s)`` seeds it as
+        ``task_kwargs={"random": s}`` would (the same episode as dm_control's, bit for bit); ``reset()``
+        continues the stream.
+
+        ## Episode End
+
+        Truncation at the task's time limit (dm_control's discount 1 at the last step: ``truncated=True``;
+        the cart-pole's is 10 s, ``environment_kwargs={"time_limit": T}`` changes it). No dynmodels task
+        ends early; a dm_control discount of 0 would be ``terminated=True``.
+
+        Parameters
+        ----------
+        plant, task : str
+            The suite task (the registered id names them).
+        task_kwargs, environment_kwargs : dict, optional
+            As for ``dynmodels.suite.load`` (``random``, ``preset``, ``params``; ``time_limit``, ...).
+        visualize_reward : bool
+            As for ``dynmodels.suite.load``.
+        render_mode : {None, "rgb_array", "depth_array", "multi_camera"}
+            ``multi_camera`` draws every camera of the model in a grid.
+        render_kwargs : dict, optional
+            As for dm_control's ``Physics.render`` (height 240, width 320 and camera 0 unless given).
+        flatten : bool
+            One flat Box observation instead of the Dict (see Observation Space).
+
+        Raises
+        ------
+        InputError
+            An unknown render mode, a ``flatten`` that is not a bool, or any bad argument
+            ``dynmodels.suite.load`` refuses (naming the field and the task).
+
+        Examples
+        --------
+        >>> env = gymnasium.make("dynmodels/cartpole-balance-v0", flatten=True)
+        >>> obs, info = env.reset(seed=0)
+        >>> obs.shape
+        (5,)
+        """
 
         metadata = {"render_modes": list(RENDER_MODES), "render_fps": None}
 
         def __init__(self, plant: str, task: str, task_kwargs=None, environment_kwargs=None,
-                     visualize_reward: bool = False, render_mode: str | None = None, render_kwargs=None):
+                     visualize_reward: bool = False, render_mode: str | None = None, render_kwargs=None,
+                     flatten: bool = False):
             if render_mode is not None and render_mode not in RENDER_MODES:
                 raise InputError(f"{plant} {task}: render_mode must be None or one of {', '.join(RENDER_MODES)}, "
                                  f"got {render_mode!r} (gymnasium.make(..., render_mode='human') shows rgb_array "
                                  "frames in a window)")
+            if not isinstance(flatten, (bool, np.bool_)):
+                raise InputError(f"{plant} {task}: flatten must be True or False, got {flatten!r}")
             env = suite.load(plant, task, task_kwargs, environment_kwargs, visualize_reward)
             kwargs = dict(render_kwargs or {})
             if render_mode != "multi_camera":
@@ -206,8 +292,25 @@ def _define_env_class():
             super().__init__(env, render_mode=render_mode, render_kwargs=kwargs)
             self.metadata["render_fps"] = 1.0 / env.control_timestep()
             EzPickle.__init__(self, plant, task, task_kwargs, environment_kwargs, visualize_reward, render_mode,
-                              render_kwargs)
-            self.observation_space = observation_space(env)  # the action space is shimmy's: Box(-1, 1)
+                              render_kwargs, flatten)
+            self.dict_observation_space = observation_space(env)  # the action space is shimmy's: Box(-1, 1)
+            self.flatten = bool(flatten)
+            self.observation_labels = tuple(f"{name}[{i}]" for name, box in self.dict_observation_space.items()
+                                            for i in range(int(np.prod(box.shape))))
+            self.observation_space = (spaces.flatten_space(self.dict_observation_space) if self.flatten
+                                      else self.dict_observation_space)
+
+        def _observe(self, observation):
+            """The observation as the space says: the Dict, or it flattened in sorted key order."""
+            return spaces.flatten(self.dict_observation_space, observation) if self.flatten else observation
+
+        def reset(self, *, seed=None, options=None):
+            observation, info = super().reset(seed=seed, options=options)
+            return self._observe(observation), info
+
+        def step(self, action):
+            observation, reward, terminated, truncated, info = super().step(action)
+            return self._observe(observation), reward, terminated, truncated, info
 
     DynmodelsEnv.__qualname__ = "DynmodelsEnv"  # pickle finds it as dynmodels.gym.DynmodelsEnv
     return DynmodelsEnv

@@ -200,3 +200,46 @@ def test_bad_bounds_say_which_task_and_observation():
     env.task.bounds = {"velocity": (1, -1)}
     with pytest.raises(dynmodels.DynmodelsError, match="low > high"):
         dgym.observation_space(env)
+
+
+@pytest.mark.parametrize(("plant", "task"), TASKS, ids=IDS)
+def test_flatten_gives_one_box_in_sorted_key_order(plant, task):
+    env = gymnasium.make(dgym.env_id(plant, task), flatten=True)
+    check_env(env.unwrapped)  # unchanged, on the flat observation
+    nested = gymnasium.make(dgym.env_id(plant, task))
+    keys = sorted(nested.observation_space.spaces)  # the documented order: the Dict's keys, sorted
+    boxes = [nested.observation_space[k] for k in keys]
+    box = env.observation_space
+    assert isinstance(box, spaces.Box) and box.dtype == np.float64 and box.shape == (sum(b.shape[0] for b in boxes),)
+    assert np.array_equal(box.low, np.concatenate([b.low for b in boxes]))
+    assert np.array_equal(box.high, np.concatenate([b.high for b in boxes]))
+    assert env.unwrapped.observation_labels == tuple(f"{k}[{i}]" for k, b in zip(keys, boxes)
+                                                     for i in range(b.shape[0]))
+    wrapped = gymnasium.wrappers.FlattenObservation(gymnasium.make(dgym.env_id(plant, task)))
+    assert wrapped.observation_space == box  # what Gymnasium's own wrapper makes of the Dict
+    flat, _ = env.reset(seed=4)
+    d, _ = nested.reset(seed=4)
+    assert _same(flat, np.concatenate([d[k] for k in keys])) and _same(flat, wrapped.reset(seed=4)[0])
+    for action in _actions(env, 20, seed=2):
+        flat = env.step(action)[0]
+        d = nested.step(action)[0]
+        assert box.contains(flat) and _same(flat, np.concatenate([d[k] for k in keys]))
+        assert _same(flat, wrapped.step(action)[0])
+
+
+def test_flatten_pickles_and_is_checked():
+    env = gymnasium.make("dynmodels/theta_r-reach-v0", flatten=True).unwrapped
+    assert env.observation_labels == ("load[0]", "load[1]", "state[0]", "state[1]", "state[2]", "state[3]",
+                                      "target[0]", "target[1]")  # sorted: load, state, target
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.flatten and _same(copy.reset(seed=5)[0], env.reset(seed=5)[0])
+    with pytest.raises(dynmodels.InputError, match="theta_r reach: flatten must be True or False, got 'yes'"):
+        dgym.DynmodelsEnv("theta_r", "reach", flatten="yes")
+
+
+def test_the_env_class_documents_its_spaces_in_gymnasiums_sections():
+    doc = dgym.DynmodelsEnv.__doc__
+    headings = [line.strip() for line in doc.splitlines() if line.strip().startswith("## ")]
+    assert headings == ["## Action Space", "## Observation Space", "## Rewards", "## Starting State",
+                        "## Episode End"]
+    assert "sorted key order" in doc and "flatten=True" in doc and "flatten=True" in dgym.__doc__
