@@ -22,6 +22,49 @@ SEEDS = tuple(range(10))
 POLICIES = ("baseline", "zero", "random")
 
 
+def task_name(plant: str, task: str) -> str:
+    """A task as ``dynmodels baselines --tasks`` takes it and its table prints it: ``"cartpole-balance"``."""
+    return f"{plant}-{task}"
+
+
+def select(names, field: str = "tasks") -> tuple[tuple[str, str], ...]:
+    """The (domain, task) pairs of dynmodels.suite.ALL_TASKS that ``names`` picks, in suite order.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Domains (``"cartpole"``: all its tasks) or tasks as ``task_name`` spells them (``"cartpole-balance"``).
+    field : str
+        What an error message calls ``names`` (the CLI: ``"--tasks"``).
+
+    Returns
+    -------
+    tuple of (str, str)
+        The selected (domain, task) pairs, each once.
+
+    Raises
+    ------
+    InputError
+        A name that is neither a domain nor a task, with the closest names (``did you mean``) and the choices.
+
+    Examples
+    --------
+    >>> select(["mass_spring_damper"])
+    (('mass_spring_damper', 'hold'),)
+    """
+    from . import suite
+    from .params import closest
+
+    domains = sorted({d for d, _ in suite.ALL_TASKS})
+    tasks = [task_name(d, t) for d, t in suite.ALL_TASKS]
+    wanted = [names] if isinstance(names, str) else list(names)
+    for name in wanted:
+        if name not in domains and name not in tasks:
+            raise InputError(f"{field}: unknown task {name!r}{closest(str(name), domains + tasks)}; give a domain "
+                             f"({', '.join(domains)}) or DOMAIN-TASK ({', '.join(tasks)})")
+    return tuple((d, t) for d, t in suite.ALL_TASKS if d in wanted or task_name(d, t) in wanted)
+
+
 def _domain(plant: str):
     from . import suite
 
@@ -136,7 +179,7 @@ def table(scores: list[Score]) -> str:
         cells = [f"{got[w].mean:.3f} +- {got[w].std:.3f}" if w in got else "-" for w in POLICIES]
         others = [got[w].mean for w in ("zero", "random") if w in got]
         ratio = f"{max(others) / got['baseline'].mean:.2f}" if others and "baseline" in got else "-"
-        rows.append((f"{plant} {task}", *cells, ratio))
+        rows.append((task_name(plant, task), *cells, ratio))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))

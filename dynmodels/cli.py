@@ -1,4 +1,10 @@
-"""The ``dynmodels`` command: list the plants, run the cross-check, simulate to a file."""
+"""The ``dynmodels`` command: list the plants, cross-check them against the book, simulate, render, plot,
+sweep a parameter grid, score the task baselines, and tour them all into a gallery.
+
+One language across the subcommands: ``-o/--out`` for every file or folder written, ``--t-final`` for every
+run length (optional: the plant's or the command's default), ``--json`` for data with lists where there are
+lists. ``build_parser()`` is the parser; ``reference_markdown()`` renders it as the CLI reference page.
+"""
 
 from __future__ import annotations
 
@@ -19,6 +25,10 @@ from .trajectory import check_output, estimate_bytes
 EXIT_INTERRUPTED = 128 + signal.SIGINT  # 130, as a shell reports a command stopped by Ctrl-C
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE if hasattr(signal, "SIGPIPE") else 1  # 141: `| head` closed stdout
+
+RENDER_T_FINAL = 10.0  # render's default length: the plant's run, at most this [s]
+TOUR_T_FINAL = 6.0  # the tour's video length per plant, at most [s]
+DEPRECATED = {"--seconds": "--t-final"}  # old spelling -> new (render, tour); kept for one release
 
 
 class _Terminated(BaseException):
@@ -44,6 +54,29 @@ def _number(text: str) -> float:
     return value
 
 
+class _Deprecated(argparse.Action):
+    """An old spelling of an option, kept for one release: it stores into the new option's ``dest`` and
+    says once on stderr which spelling to use. Messages about the value then name the spelling typed."""
+
+    def __init__(self, option_strings, dest, new: str, **kwargs):
+        self.new = new
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        spelled = dict(getattr(namespace, "spelled", None) or {})
+        # the OSMesa fallback's child re-parses the same argv: the parent has said it already
+        if spelled.get(self.dest) != option_string and "DYNMODELS_GL_FALLBACK" not in os.environ:
+            print(f"dynmodels: {option_string} is deprecated, use {self.new}", file=sys.stderr, flush=True)
+        spelled[self.dest] = option_string
+        namespace.spelled = spelled
+        setattr(namespace, self.dest, values)
+
+
+def _flag(args, dest: str, flag: str) -> str:
+    """The spelling of option ``dest`` that the user typed (a deprecated one, if so), else ``flag``."""
+    return (getattr(args, "spelled", None) or {}).get(dest, flag)
+
+
 def _positive(value, flag: str):
     """``value`` (None passes) a finite number > 0, else InputError naming ``flag``."""
     if value is not None and not (math.isfinite(value) and value > 0):
@@ -66,12 +99,12 @@ def _params(pairs: list[str]) -> dict[str, float]:
     return out
 
 def cmd_list(args) -> int:
-    rows = [(c.name, c.section, c.equations, ", ".join(c.states), ", ".join(c.inputs) or "-")
-            for c in (plant_class(n) for n in names())]
-    if args.json:
-        keys = ("plant", "section", "equation", "states", "inputs")
-        print(json.dumps([dict(zip(keys, r)) for r in rows], indent=2))
+    classes = [plant_class(n) for n in names()]
+    if args.json:  # states and inputs as lists, as `info --json` gives them
+        print(json.dumps([{"plant": c.name, "section": c.section, "equation": c.equations,
+                           "states": list(c.states), "inputs": list(c.inputs)} for c in classes], indent=2))
         return 0
+    rows = [(c.name, c.section, c.equations, ", ".join(c.states), ", ".join(c.inputs) or "-") for c in classes]
     head = ("plant", "book", "equation", "states", "inputs")
     widths = [max(len(r[i]) for r in rows + [head]) for i in range(len(head))]
     for r in [head, tuple("-" * w for w in widths)] + rows:
@@ -106,18 +139,19 @@ def cmd_simulate(args) -> int:
     _positive(args.dt, "--dt")
     check_output(args.out, (".csv", ".npz"), field="--out")  # a bad path fails before the plant is built
     plant = load(args.name, args.preset, **_params(args.param))
+    t_final = float(plant.t_final if args.t_final is None else args.t_final)
     dt = plant.dt if args.dt is None else args.dt
-    limits.check_size("samples", args.t_final / dt, 8, "shorten --t-final or raise --dt")
+    limits.check_size("samples", t_final / dt, 8, "shorten --t-final or raise --dt")
     columns = 1 + len(plant.states) + len(plant.inputs)
-    check_output(args.out, (".csv", ".npz"), estimate_bytes(args.t_final / dt + 1, columns), field="--out")
-    kwargs = dict(x0=_floats(args.x0, "--x0") if args.x0 else None, t_final=float(args.t_final),
+    check_output(args.out, (".csv", ".npz"), estimate_bytes(t_final / dt + 1, columns), field="--out")
+    kwargs = dict(x0=_floats(args.x0, "--x0") if args.x0 else None, t_final=t_final,
                   u=_floats(args.u, "--u") if args.u else None, dt=None if args.dt is None else float(args.dt))
     traj = plant.reference(**kwargs) if args.reference else plant.simulate(**kwargs)
     path = traj.save(args.out, field="--out")
     print(f"wrote {path}: {len(traj.t)} samples of {', '.join(traj.states)} ({traj.source})")
     return 0
 
-def _size(text: str, suffix: str | None = None, tour: bool = False):
+def _size(text: str, suffix: str | None = None, tour: bool = False, t_flag: str = "--t-final"):
     """--size WIDTHxHEIGHT; for ``suffix`` ".mp4" even sides (H.264 in yuv420p; ``tour``: no .gif hint)."""
     try:
         w, h = text.lower().split("x")
@@ -126,7 +160,7 @@ def _size(text: str, suffix: str | None = None, tour: bool = False):
         raise DynmodelsError(f"--size must be WIDTHxHEIGHT, e.g. 640x480; got {text!r}") from None
     from . import render
 
-    render.check_video_args(1.0, (w, h), names=("--fps", "--size", "--seconds"))
+    render.check_video_args(1.0, (w, h), names=("--fps", "--size", t_flag))
     if suffix is not None:
         render.check_even(w, h, suffix, "--size", gif=not tour)
     return w, h
@@ -137,28 +171,53 @@ def _demo(plant, seconds, x0=None):
     x0 = cs.x0() if x0 is None else x0
     return x0, cs.input(plant.grid(seconds)) if plant.inputs else None
 
+def _interactive(stream) -> bool:
+    """Whether ``stream`` is a terminal that a person watches (a pipe, a file or a test's capture is not)."""
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError, OSError):  # no isatty, or closed
+        return False
+
+
+def _render_progress(what: str, stream=None):
+    """The render's progress callable (done, total): dynmodels.render's bar where stderr is a terminal;
+    elsewhere (a pipe, a log) one short line when done, instead of a carriage-return frame per video frame."""
+    from . import render
+
+    stream = sys.stderr if stream is None else stream
+    if _interactive(stream):
+        return render.progress_bar(stream)
+
+    def done_line(done, total):
+        if done == total:
+            print(f"{what}: {done}/{total} frames", file=stream, flush=True)
+
+    return done_line
+
+
 def cmd_render(args) -> int:
     from . import render
 
-    _positive(args.seconds, "--seconds")
+    t_flag = _flag(args, "t_final", "--t-final")
+    _positive(args.t_final, t_flag)
     _positive(args.fps, "--fps")
     _positive(args.speed, "--speed")
-    check_output(args.out, render.SUFFIXES, field="-o")
+    check_output(args.out, render.SUFFIXES, field="--out")
     suffix = os.path.splitext(args.out)[1].lower()
-    size = _size(args.size, suffix)
+    size = _size(args.size, suffix, t_flag=t_flag)
     plant = load(args.name, args.preset, **_params(args.param))
-    seconds = min(plant.t_final, 10.0) if args.seconds is None else float(args.seconds)
+    seconds = min(plant.t_final, RENDER_T_FINAL) if args.t_final is None else float(args.t_final)
     fps = float(args.fps)
     speed = render.video_speed(plant, args.speed, "--speed")  # None: the plant's (the stepper's 0.1)
-    render.check_budget(plant, seconds, fps, size, names=("--seconds", "--fps", "--size"), speed=speed,
+    render.check_budget(plant, seconds, fps, size, names=(t_flag, "--fps", "--size"), speed=speed,
                         speed_name="--speed")
     n_frames = render.frame_count(seconds, fps, speed)
-    check_output(args.out, render.SUFFIXES, render.estimate_bytes(n_frames, *size, suffix), field="-o")
+    check_output(args.out, render.SUFFIXES, render.estimate_bytes(n_frames, *size, suffix), field="--out")
     x0, u = _demo(plant, render.run_seconds(plant, seconds), _floats(args.x0, "--x0") if args.x0 else None)
     try:
         images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=fps, size=size,
-                               camera=args.camera, progress=render.progress_bar(), ghost=args.ghost,
-                               overlay=not args.no_overlay, speed=speed)
+                               camera=args.camera, progress=_render_progress(f"render {plant.name}"),
+                               ghost=args.ghost, overlay=not args.no_overlay, speed=speed)
     except render.RenderError as egl_error:
         if os.environ.get("MUJOCO_GL") != "egl" or "DYNMODELS_GL_FALLBACK" in os.environ:
             raise
@@ -168,7 +227,7 @@ def cmd_render(args) -> int:
             raise render.RenderError(f"{egl_error}\nOSMesa, the fallback, failed too: {reason}") from None
         env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa", "DYNMODELS_GL_FALLBACK": "1"}
         return _child([sys.executable, "-m", "dynmodels.cli", *(args.argv or sys.argv[1:])], env)
-    path = render.write(args.out, images, fps, field="-o")
+    path = render.write(args.out, images, fps, field="--out")
     slowed = f" ({render.speed_label(speed)})" if speed != 1 else ""
     print(f"wrote {path}: {docs.plural(len(images), 'frame')} at {fps:g} fps{slowed}")
     return 0
@@ -193,7 +252,7 @@ def _child(command, env) -> int:
 def cmd_plot(args) -> int:
     from . import plot
 
-    check_output(args.out, (".png",), plot.PNG_ESTIMATE, field="-o")
+    check_output(args.out, (".png",), plot.PNG_ESTIMATE, field="--out")
     path = plot.plot(args.name, args.out, args.preset, **_params(args.param))
     print(f"wrote {path}")
     return 0
@@ -201,24 +260,18 @@ def cmd_plot(args) -> int:
 def cmd_tour(args) -> int:
     from . import tour
 
+    t_flag = _flag(args, "t_final", "--t-final")
     _positive(args.fps, "--fps")
-    _positive(args.seconds, "--seconds")
-    size = _size(args.size, ".mp4", tour=True)
+    _positive(args.t_final, t_flag)
+    size = _size(args.size, ".mp4", tour=True, t_flag=t_flag)
     plants = None if args.plants is None else tour.select(args.plants, "--plants")
-    return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.seconds), plants=plants,
+    return tour.run(args.out, fps=float(args.fps), size=size, seconds=float(args.t_final), plants=plants,
                     field="--out", ghost=not args.no_ghost)
 
 def cmd_baselines(args) -> int:
     from . import baselines, suite
 
-    tasks = suite.ALL_TASKS
-    if args.tasks:
-        wanted = set(args.tasks)
-        unknown = wanted - {d for d, _ in tasks} - {f"{d}-{t}" for d, t in tasks}
-        if unknown:
-            raise InputError(f"--tasks: unknown {', '.join(sorted(unknown))}; give domains or DOMAIN-TASK "
-                             f"from {', '.join(f'{d}-{t}' for d, t in tasks)}")
-        tasks = tuple((d, t) for d, t in tasks if d in wanted or f"{d}-{t}" in wanted)
+    tasks = suite.ALL_TASKS if args.tasks is None else baselines.select(args.tasks, "--tasks")
     if args.seeds < 1:
         raise InputError(f"--seeds must be a whole number >= 1 (episodes per policy), got {args.seeds}")
     seeds = range(args.seeds)
@@ -227,7 +280,7 @@ def cmd_baselines(args) -> int:
         for which in baselines.POLICIES:
             scores.append(baselines.evaluate(d, t, which, seeds))
         if not args.json:
-            print(f"{d} {t}: done", file=sys.stderr)
+            print(f"{baselines.task_name(d, t)}: done", file=sys.stderr)
     print(json.dumps(baselines.as_dicts(scores), indent=2) if args.json else baselines.table(scores))
     return 0
 
@@ -289,95 +342,252 @@ def cmd_sweep(args) -> int:
           f"{docs.plural(steps, 'step')} in {seconds:.3g} s ({args.engine} engine)")
     return 0
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_t_final(p, default: str, value=None, old: tuple[str, ...] = ()) -> None:
+    """``--t-final``, the run length in every command that takes one, and its deprecated old spellings."""
+    p.add_argument("--t-final", type=_number, default=value, metavar="T", help=f"run length [s] (default: {default})")
+    for flag in old:
+        p.add_argument(flag, dest="t_final", type=_number, metavar="T", default=argparse.SUPPRESS, action=_Deprecated,
+                       new=DEPRECATED[flag], help=f"deprecated spelling of {DEPRECATED[flag]}, kept for one "
+                       f"release (prints a warning)")
+
+
+def _add_out(p, what: str, **kwargs) -> None:
+    """``-o/--out``: every file or folder a command writes."""
+    p.add_argument("-o", "--out", metavar="PATH", help=what, **kwargs)
+
+
+def _add_plant_params(p) -> None:
+    p.add_argument("--preset", help="a named parameter set (`dynmodels info NAME` lists them)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter's value; repeat for more (applied after --preset)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser of the ``dynmodels`` command, every subcommand with its options.
+
+    ``main`` parses with it; ``reference_markdown`` renders it as the CLI reference.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser: ``parse_args`` gives a Namespace whose ``run`` is the subcommand's function.
+
+    Examples
+    --------
+    >>> from dynmodels.cli import build_parser
+    >>> build_parser().parse_args(["simulate", "pendulum", "-o", "run.csv"]).t_final is None
+    True
+    """
+    from . import __version__
+
+    parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=f"dynmodels {__version__}",
+                        help="print `dynmodels VERSION` and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                help="what to do; `dynmodels COMMAND --help` says more")
+
     p = sub.add_parser("list", help="the plants: book section, equation, states, inputs")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="the same, as JSON (states and inputs as lists)")
     p.set_defaults(run=cmd_list)
+
     p = sub.add_parser("info", help="one plant: parameters (units, ranges, sources), presets, cameras, "
                                     "dm_control tasks, figures, default run")
-    p.add_argument("name", metavar="NAME")
+    p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     p.add_argument("--json", action="store_true", help="the same, as JSON")
     p.set_defaults(run=cmd_info)
+
     p = sub.add_parser("check", help="cross-check MuJoCo against the book's equations")
-    p.add_argument("names", nargs="*", metavar="NAME")
+    p.add_argument("names", nargs="*", metavar="NAME", help="the plants to check (default: every plant)")
     p.add_argument("--json", action="store_true", help="every check with its numbers, as JSON")
     p.set_defaults(run=cmd_check)
+
     p = sub.add_parser("simulate", help="simulate a plant and write its trajectory (.csv or .npz)")
-    p.add_argument("name", metavar="NAME")
-    p.add_argument("--t-final", type=_number, required=True, help="run length [s]")
-    p.add_argument("--x0", help="initial state, comma-separated, book order")
+    p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
+    _add_t_final(p, "the plant's t_final, as `dynmodels info NAME` shows it")
+    p.add_argument("--x0", help="initial state, comma-separated, book order (default: the plant's x0)")
     p.add_argument("--u", help="a constant input, comma-separated, book order (default zero)")
     p.add_argument("--dt", type=_number, help="step [s] (default: the model's)")
-    p.add_argument("--preset", help="a named parameter set")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
+    _add_plant_params(p)
     p.add_argument("--reference", action="store_true", help="the book's ODE (scipy) instead of MuJoCo")
-    p.add_argument("--out", required=True, help="output file, .csv or .npz (written whole or not at all)")
+    _add_out(p, "output file, .csv or .npz (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_simulate)
+
     p = sub.add_parser("render", help="a headless video (.mp4 or .gif) of a plant")
-    p.add_argument("name", metavar="NAME")
-    p.add_argument("--preset")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
-    p.add_argument("--seconds", type=_number, help="length (default: the plant's run, at most 10 s)")
-    p.add_argument("--fps", type=_number, default=30.0)
-    p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
+    p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
+    _add_plant_params(p)
+    _add_t_final(p, f"the plant's t_final, at most {RENDER_T_FINAL:g} s", old=("--seconds",))
+    p.add_argument("--fps", type=_number, default=30.0, help="frames per second of video")
+    p.add_argument("--size", default="640x480", metavar="WxH", help="frame size, WIDTHxHEIGHT in pixels")
     p.add_argument("--speed", type=_number, help="simulated seconds per second of video, e.g. 0.1 for slow "
-                   "motion x1/10 (default: the plant's, 1 but for fast plants: the stepper's 0.1); --seconds "
+                   "motion x1/10 (default: the plant's, 1 but for fast plants: the stepper's 0.1); --t-final "
                    "stays the simulated length")
-    p.add_argument("--camera", help="a camera of the model (default: its first)")
-    p.add_argument("--x0", help="initial state, comma-separated, book order")
+    p.add_argument("--camera", help="a camera of the model (default: its first; `dynmodels info NAME` lists them)")
+    p.add_argument("--x0", help="initial state, comma-separated, book order (default: the plant's check state)")
     p.add_argument("--ghost", action="store_true", help="draw the book's ODE from the same start and inputs as a "
                    "translucent second body over MuJoCo's (MuJoCo plants)")
     p.add_argument("--no-overlay", action="store_true", help="no text (time, states, inputs) in the frame")
-    p.add_argument("-o", "--out", required=True, help="output .mp4 or .gif (written whole or not at all)")
+    _add_out(p, "output .mp4 or .gif (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_render)
+
     p = sub.add_parser("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
     figures = [f"{fig} ({c.name})" for c in (plant_class(n) for n in names()) for fig in c.figures]
     p.add_argument("name", metavar="NAME", help="a plant, or one of the book's figures that a plant draws: "
                    + (", ".join(figures) or "none"))
-    p.add_argument("--preset")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
-    p.add_argument("-o", "--out", required=True, help="output .png")
+    _add_plant_params(p)
+    _add_out(p, "output .png (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_plot)
+
     p = sub.add_parser("baselines", help="mean per-step reward of each task's classical baseline, the zero "
                                          "action and random actions over seeded episodes")
-    p.add_argument("--tasks", nargs="+", metavar="TASK", help="domains or DOMAIN-TASK (default: every task)")
-    p.add_argument("--seeds", type=int, default=10, help="episodes per policy, seeds 0..N-1 (default 10)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--tasks", nargs="+", metavar="TASK",
+                   help="domains (cartpole) or DOMAIN-TASK (cartpole-balance), as the table prints them "
+                        "(default: every task)")
+    p.add_argument("--seeds", type=int, default=10, metavar="N", help="episodes per policy, seeds 0..N-1")
+    p.add_argument("--json", action="store_true", help="every score, as JSON")
     p.set_defaults(run=cmd_baselines)
+
     p = sub.add_parser("tour", help="check every plant, and render and plot each into a gallery")
-    p.add_argument("--out", default="renders", help="gallery folder (default renders/)")
+    _add_out(p, "gallery folder", default="renders")
     p.add_argument("--plants", nargs="+", metavar="NAME",
                    help="only these plants, merged into the gallery already in --out (the other plants' "
                         "rows and files stay as they are); default: every plant, the gallery rewritten")
-    p.add_argument("--fps", type=_number, default=30.0)
-    p.add_argument("--size", default="640x480")
-    p.add_argument("--seconds", type=_number, default=6.0, help="video length per plant, at most")
+    p.add_argument("--fps", type=_number, default=30.0, help="frames per second of each video")
+    p.add_argument("--size", default="640x480", metavar="WxH", help="frame size, WIDTHxHEIGHT in pixels")
+    _add_t_final(p, f"each plant's t_final, at most {TOUR_T_FINAL:g} s", value=TOUR_T_FINAL, old=("--seconds",))
     p.add_argument("--no-ghost", action="store_true", help="no ghost of the book's ODE in the MuJoCo videos")
     p.set_defaults(run=cmd_tour)
+
     p = sub.add_parser("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
                                      "file (.nc, an xarray Dataset; docs/sweeps.md)")
-    p.add_argument("name", metavar="NAME")
+    p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     p.add_argument("--grid", action="append", required=True, metavar="NAME=A:B:N|NAME=V1,V2,...",
                    help="a swept parameter: N values from A to B (both included), or a list; repeat for more "
                         "(an outer product, in the order given)")
-    p.add_argument("--t-final", type=_number, help="run length [s] (default: the plant's)")
+    _add_t_final(p, "the plant's t_final")
     p.add_argument("--x0", help="initial state, comma-separated, book order; runs separated by ';' (a batch)")
     p.add_argument("--u", help="a constant input, comma-separated, book order (default zero)")
     p.add_argument("--dt", type=_number, help="step [s] (default: the model's)")
     p.add_argument("--integrator", help="MuJoCo's integrator (default: the model's)")
-    p.add_argument("--preset", help="a named parameter set")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="a fixed parameter")
+    p.add_argument("--preset", help="a named parameter set (`dynmodels info NAME` lists them)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a fixed parameter (not swept); repeat for more")
     p.add_argument("--engine", choices=("local", "ray"), default="local",
                    help="local: this process; ray: Ray tasks (pip install \"dynmodels[ray]\")")
     p.add_argument("--ray-address", help="with --engine ray: the cluster's address ('auto', 'ray://HOST:10001'); "
                                          "default: a new local Ray instance")
     p.add_argument("--chunk", type=int, help="points per rollout call or Ray task (default: by the cores)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--out", required=True, help="output file, .nc (written whole or not at all)")
+    p.add_argument("--quiet", action="store_true", help="no progress (a bar only where stderr is a terminal; "
+                                                        "elsewhere one line when done)")
+    _add_out(p, "output file, .nc (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_sweep)
-    args = parser.parse_args(argv)
+    return parser
+
+
+# --- the reference page ------------------------------------------------------------------------------
+
+def _commands(parser) -> list[tuple[str, str, argparse.ArgumentParser]]:
+    """(name, help line, parser) of each subcommand, in the order of ``dynmodels --help``."""
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return [(choice.dest, choice.help, action.choices[choice.dest]) for choice in action._choices_actions]
+
+
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell: a pipe would end the cell."""
+    return text.replace("|", "\\|")
+
+
+def _usage(parser) -> str:
+    """The usage line(s) at a fixed width (not the terminal's), so the page is the same on every machine."""
+    formatter = argparse.HelpFormatter(parser.prog, width=100)
+    formatter.add_usage(parser.usage, parser._actions, parser._mutually_exclusive_groups, prefix="")
+    return formatter.format_help().strip()
+
+
+def _value(action) -> str:
+    """What an option takes, as in --help: nothing for a switch, else its metavar (or choices)."""
+    if action.nargs == 0:
+        return ""
+    if action.metavar is not None:
+        name = action.metavar
+    elif action.choices:
+        name = "{" + ",".join(map(str, action.choices)) + "}"
+    else:
+        name = action.dest.upper() if action.option_strings else action.dest
+    return {"+": f"{name} [{name} ...]", "*": f"[{name} ...]", "?": f"[{name}]"}.get(action.nargs, name)
+
+
+def _default(action) -> str:
+    if action.required and action.nargs not in ("?", "*"):  # argparse marks a "*" positional required too
+        return "required"
+    if action.default in (None, False, [], argparse.SUPPRESS) or action.nargs == 0:
+        return ""
+    return f"`{action.default}`"
+
+
+def reference_markdown() -> str:
+    """The whole command line as Markdown, generated from ``build_parser()`` only: the command's usage and
+    global options, then a section per subcommand with its help line, usage and a table of its options and
+    positionals (flags, value, default, help).
+
+    Returns
+    -------
+    str
+        The page, ending in a newline; the docs site writes it out as its CLI reference.
+
+    Examples
+    --------
+    >>> from dynmodels.cli import reference_markdown
+    >>> "## dynmodels simulate" in reference_markdown()
+    True
+    """
+    parser = build_parser()
+
+    def table(p) -> list[str]:
+        rows = ["| Option | Value | Default | Help |", "| --- | --- | --- | --- |"]
+        for action in p._actions:
+            if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
+                continue
+            flags = ", ".join(f"`{s}`" for s in action.option_strings) or f"`{_value(action)}`"
+            value = f"`{_value(action)}`" if action.option_strings and _value(action) else ""
+            rows.append(f"| {_cell(flags)} | {_cell(value)} | {_cell(_default(action))} | {_cell(action.help)} |")
+        return rows
+
+    lines = ["# Command line", "", _cell(parser.description), "",
+             "Generated from `dynmodels.cli.build_parser()` by `dynmodels.cli.reference_markdown()`. Every command "
+             "also takes `-h`, `--help`: its help, printed.", "", "```text", _usage(parser), "```", ""]
+    lines += table(parser) + [""]
+    for name, help_line, p in _commands(parser):
+        lines += [f"## dynmodels {name}", "", help_line[0].upper() + help_line[1:] + ".", "", "```text", _usage(p),
+                  "```", ""] + table(p) + [""]
+    return "\n".join(lines).rstrip("\n") + "\n"
+
+
+def main(argv=None) -> int:
+    """Run the ``dynmodels`` command with the arguments ``argv`` (default: ``sys.argv[1:]``).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``dynmodels``.
+
+    Returns
+    -------
+    int
+        The exit status: 0 done, 1 a failed check, 2 bad input (one line on stderr, nothing written),
+        130 Ctrl-C, 143 SIGTERM, 141 a closed stdout.
+
+    Raises
+    ------
+    SystemExit
+        From argparse: ``--help`` and ``--version`` (status 0), an unparsable command line (status 2).
+
+    Examples
+    --------
+    >>> from dynmodels.cli import main
+    >>> main(["list"])  # doctest: +SKIP
+    0
+    """
+    args = build_parser().parse_args(argv)
     args.argv = argv
     with _signal_handlers():
         try:

@@ -302,6 +302,41 @@ def _local_engine(job, chunks, progress):
 
 # --- the sweep ------------------------------------------------------------------------------------------
 
+def _watched(stream) -> bool:
+    """Whether a person watches the progress: a Jupyter kernel (tqdm.auto draws its notebook bar, or its
+    text bar where ipywidgets is missing, which the notebook shows), or ``stream`` a terminal. A pipe or a
+    log file is not: there a bar is a flood of carriage-return frames."""
+    if "ipykernel.zmqshell" in sys.modules:  # the test tqdm.autonotebook makes
+        return True
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError, OSError):  # no isatty, or closed
+        return False
+
+
+class _Progress:
+    """The sweep's progress: ``update(n)`` after each chunk of n points, ``close()`` at the end. A tqdm.auto
+    bar (the notebook widget in Jupyter) where a person watches (``_watched``); elsewhere no bar and, once
+    the sweep is done, one line on stderr. ``show`` False: nothing at all."""
+
+    def __init__(self, total: int, desc: str, show: bool):
+        from tqdm.auto import tqdm
+
+        self.total, self.desc, self.done = total, desc, 0
+        self.line = show and not _watched(sys.stderr)
+        self.bar = tqdm(total=total, unit="point", desc=desc, disable=not show or self.line, file=sys.stderr,
+                        leave=True)
+
+    def update(self, n: int) -> None:
+        self.done += n
+        self.bar.update(n)
+
+    def close(self) -> None:
+        self.bar.close()
+        if self.line and self.done == self.total:  # a failed sweep says so itself: no "done" line
+            print(f"{self.desc}: {self.done}/{self.total} points", file=sys.stderr, flush=True)
+
+
 def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t0: float = 0.0,
           integrator: str | None = None, params: Mapping | None = None, preset: str | None = None,
           engine: str = "local", ray_address: str | None = None, progress: bool = False, chunk: int | None = None,
@@ -314,8 +349,10 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
     which must then be the same at every point). ``x0`` of shape (B, n), or ``u`` of shape (B, N, m), adds
     a ``run`` dimension; ``u`` is open loop (None, a constant or an array; a feedback callable is refused).
     ``params`` and ``preset`` set the parameters that are not swept. ``chunk`` points are built and run at
-    a time (default: enough to keep every core busy, at least 1/32 of the points, so that ``progress``, a
-    tqdm bar on stderr, moves). ``engine="ray"`` runs the chunks as Ray tasks on the cluster this process
+    a time (default: enough to keep every core busy, at least 1/32 of the points, so that the progress bar
+    moves). ``progress``: a tqdm.auto bar where a person watches, that is in a Jupyter notebook (its widget)
+    or with stderr a terminal; elsewhere (a pipe, a log) no bar, and one line on stderr when the sweep is done
+    ("sweep NAME: N/N points"). ``engine="ray"`` runs the chunks as Ray tasks on the cluster this process
     is connected to (``ray.init(address=...)`` first, or ``ray_address=``; with neither, ``ray.init()``
     starts a local Ray instance), with results bit for bit those of ``engine="local"``. ``out``: a ``.nc``
     path, checked before any run (``check_output``, with the result's size) and written atomically with
@@ -377,11 +414,8 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
     job = {"name": cls.name, "preset": preset, "fixed": fixed, "x0": x0, "t_final": t_final, "u": u, "dt": dt,
            "t0": t0, "integrator": integrator, "step": step, "threads": 1 if ray is not None else sim.cores()}
 
-    from tqdm import tqdm
-
     shape = tuple(len(v) for v in values) + ((runs,) if runs is not None else ())
-    bar = tqdm(total=n_points, unit="point", desc=f"sweep {cls.name}", disable=not progress, file=sys.stderr,
-               leave=True)
+    bar = _Progress(n_points, f"sweep {cls.name}", bool(progress))
     results = None
     try:
         results = (_local_engine(job, chunks, bar.update) if ray is None

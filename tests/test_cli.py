@@ -244,11 +244,282 @@ def test_baselines_command_scores_each_policy(capsys):
     assert cli.main(["baselines", "--tasks", "mass_spring_damper-hold", "--seeds", "1"]) == 0
     table = capsys.readouterr().out
     assert table.splitlines()[0].split()[:4] == ["task", "baseline", "zero", "random"]
-    assert "mass_spring_damper hold" in table
+    assert table.splitlines()[2].split()[0] == "mass_spring_damper-hold"  # as --tasks takes it
 
 
 def test_baselines_command_refuses_an_unknown_task(capsys):
     assert cli.main(["baselines", "--tasks", "cartpol"]) == 2
-    assert "--tasks: unknown cartpol" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith("dynmodels baselines: error: --tasks: unknown task 'cartpol' (did you mean 'cartpole'")
+    assert "cartpole-balance" in err and err.count("\n") == 1
+    assert cli.main(["baselines", "--tasks", "cartpole-balanse"]) == 2  # a task, as the table prints it
+    assert "(did you mean 'cartpole-balance'" in capsys.readouterr().err
     assert cli.main(["baselines", "--seeds", "0"]) == 2
     assert "--seeds must be a whole number >= 1" in capsys.readouterr().err
+
+
+# --- one language (issue 18): flags, deprecations, --version, help, JSON, the reference page ----------------
+def _actions(parser):
+    """(command, action) of every action of the parser and of each subcommand's parser."""
+    import argparse
+
+    out = [("dynmodels", a) for a in parser._actions]
+    for sub in (a for a in parser._actions if isinstance(a, argparse._SubParsersAction)):
+        out += [(f"dynmodels {choice.dest}", choice) for choice in sub._choices_actions]  # the help lines
+        for name, p in sub.choices.items():
+            out += [(f"dynmodels {name}", a) for a in p._actions]
+    return out
+
+
+def test_every_option_and_positional_has_help():
+    import argparse
+
+    parser = cli.build_parser()
+    actions = _actions(parser)
+    assert len(actions) > 60  # every subcommand's actions were walked
+    empty = [(cmd, a.option_strings or a.dest) for cmd, a in actions
+             if not a.help or not a.help.strip() or a.help == argparse.SUPPRESS]
+    assert empty == []
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for p in sub.choices.values():
+        assert "usage: dynmodels " in p.format_help()  # argparse's %-formatting of every help text works
+
+
+def test_the_same_flags_in_every_command():
+    """-o/--out wherever a file or folder is written; --t-final, optional, wherever a run has a length."""
+    import argparse
+
+    sub = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    flags = {name: {s for a in p._actions for s in a.option_strings} for name, p in sub.choices.items()}
+    writers = {"simulate", "render", "plot", "tour", "sweep"}
+    assert {name for name, f in flags.items() if "--out" in f} == writers
+    assert all("-o" in flags[name] for name in writers)
+    lengths = {"simulate", "render", "tour", "sweep"}
+    assert {name for name, f in flags.items() if "--t-final" in f} == lengths
+    for name in lengths:
+        action = next(a for a in sub.choices[name]._actions if "--t-final" in a.option_strings)
+        assert not action.required and action.metavar == "T"
+    assert not any("--seconds" in f for name, f in flags.items() if name not in ("render", "tour"))
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as done:
+        cli.main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out == f"dynmodels {dynmodels.__version__}\n"
+    exe = os.path.join(os.path.dirname(sys.executable), "dynmodels")
+    done = subprocess.run([exe, "--version"], capture_output=True, text=True)
+    assert (done.returncode, done.stdout) == (0, f"dynmodels {dynmodels.__version__}\n")
+
+
+def test_simulate_takes_o_and_defaults_to_the_plants_t_final(tmp_path, capsys):
+    out = tmp_path / "run.npz"
+    assert cli.main(["simulate", "stepper", "-o", str(out)]) == 0
+    plant = dynmodels.load("stepper")
+    run = Trajectory.load(out)
+    assert run.t[-1] == pytest.approx(plant.t_final) and len(run.t) == round(plant.t_final / plant.dt) + 1
+    assert capsys.readouterr().err == ""
+
+
+def test_sweep_takes_o(tmp_path, capsys):
+    import xarray as xr
+
+    out = tmp_path / "s.nc"
+    assert cli.main(["sweep", "pendulum", "--grid", "l=1,2", "--t-final", "0.05", "--quiet", "-o", str(out)]) == 0
+    assert xr.load_dataset(out)["theta"].shape == (2, 6)
+
+
+def _fake_frames(calls):
+    def frames(plant, seconds=None, fps=30, size=(640, 480), progress=None, **kwargs):
+        calls.append(seconds)
+        if progress:
+            progress(2, 2)
+        return [np.zeros((size[1], size[0], 3), np.uint8)] * 2
+    return frames
+
+
+def test_render_t_final_default_and_deprecated_seconds(tmp_path, capsys, monkeypatch):
+    from dynmodels import render
+
+    calls = []
+    monkeypatch.setattr(render, "frames", _fake_frames(calls))
+    for name in ("governor", "stepper"):  # t_final 20 s: the 10 s at most; 0.5 s: its own
+        assert cli.main(["render", name, "--size", "64x48", "-o", str(tmp_path / f"{name}.gif")]) == 0
+    assert calls == [10.0, 0.5]
+    assert cli.main(["render", "pendulum", "--t-final", "0.3", "--size", "64x48", "-o", str(tmp_path / "p.gif")]) == 0
+    assert capsys.readouterr().err.count("deprecated") == 0
+    assert cli.main(["render", "pendulum", "--seconds", "0.4", "--size", "64x48", "--out",
+                     str(tmp_path / "q.gif")]) == 0
+    assert calls[2:] == [0.3, 0.4]
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == "dynmodels: --seconds is deprecated, use --t-final" and err.count("deprecated") == 1
+    # a bad value: the deprecation line, then the error naming the spelling typed; nothing written
+    assert cli.main(["render", "pendulum", "--seconds", "0", "-o", str(tmp_path / "r.gif")]) == 2
+    assert capsys.readouterr().err == ("dynmodels: --seconds is deprecated, use --t-final\n"
+                                       "dynmodels render: error: --seconds must be a finite number > 0, got '0'\n")
+    assert cli.main(["render", "pendulum", "--t-final", "-1", "-o", str(tmp_path / "r.gif")]) == 2
+    assert capsys.readouterr().err == "dynmodels render: error: --t-final must be a finite number > 0, got '-1'\n"
+    assert sorted(os.listdir(tmp_path)) == ["governor.gif", "p.gif", "q.gif", "stepper.gif"]
+
+
+def test_tour_t_final_and_deprecated_seconds(tmp_path, capsys, monkeypatch):
+    from dynmodels import tour
+
+    runs = []
+    monkeypatch.setattr(tour, "run", lambda out, **kw: runs.append((out, kw["seconds"])) or 0)
+    assert cli.main(["tour", "--plants", "pendulum"]) == 0
+    assert cli.main(["tour", "-o", str(tmp_path), "--t-final", "2"]) == 0
+    assert capsys.readouterr().err == ""
+    assert cli.main(["tour", "--seconds", "3", "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr().err == "dynmodels: --seconds is deprecated, use --t-final\n"
+    assert runs == [("renders", 6.0), (str(tmp_path), 2.0), (str(tmp_path), 3.0)]
+    assert cli.main(["tour", "--seconds", "nan"]) == 2
+    assert capsys.readouterr().err.endswith("dynmodels tour: error: --seconds must be a finite number > 0, got 'nan'\n")
+
+
+def test_baselines_prints_a_task_as_it_is_typed(capsys):
+    assert cli.main(["baselines", "--tasks", "mass_spring_damper", "--seeds", "1"]) == 0
+    captured = capsys.readouterr()
+    typed = captured.out.splitlines()[2].split()[0]
+    assert typed == "mass_spring_damper-hold" and captured.err == "mass_spring_damper-hold: done\n"
+    assert cli.main(["baselines", "--tasks", typed, "--seeds", "1", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["plant"], r["task"]) for r in rows] == [("mass_spring_damper", "hold")] * 3
+
+
+def test_list_json_has_lists_as_info_json(capsys):
+    assert cli.main(["list", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    for row in rows:
+        assert cli.main(["info", row["plant"], "--json"]) == 0
+        info = json.loads(capsys.readouterr().out)
+        assert row["states"] == info["states"] and row["inputs"] == info["inputs"], row["plant"]
+        assert isinstance(row["inputs"], list)
+    assert next(r for r in rows if r["plant"] == "theta_r")["inputs"] == ["T_theta", "F_r"]
+    assert next(r for r in rows if r["plant"] == "logistic")["inputs"] == []
+
+
+def _strings(value):
+    if isinstance(value, str):
+        yield value
+    elif isinstance(value, dict):
+        for v in value.values():
+            yield from _strings(v)
+    elif isinstance(value, list):
+        for v in value:
+            yield from _strings(v)
+
+
+def test_no_json_output_joins_a_list_with_commas(capsys):
+    """A string of two or more names joined by ", " (states, inputs, tags) should have been a list."""
+    joined = re.compile(r"^[\w.-]+(, [\w.-]+)+$")
+    outputs = [["list", "--json"], ["check", "pendulum", "--json"],
+               ["baselines", "--tasks", "mass_spring_damper", "--seeds", "1", "--json"]]
+    outputs += [["info", name, "--json"] for name in dynmodels.names()]
+    for argv in outputs:
+        cli.main(argv)
+        data = json.loads(capsys.readouterr().out)
+        assert [s for s in _strings(data) if joined.match(s)] == [], argv
+    assert joined.match("theta, theta_dot") and not joined.match("Barto, Sutton & Anderson (1983)")
+
+
+def test_reference_markdown_names_every_command_and_option():
+    import argparse
+
+    text = cli.reference_markdown()
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    assert list(sub.choices) == ["list", "info", "check", "simulate", "render", "plot", "baselines", "tour", "sweep"]
+    headings = [ln[len("## dynmodels "):] for ln in text.splitlines() if ln.startswith("## dynmodels ")]
+    assert headings == list(sub.choices)
+    sections = re.split(r"^## dynmodels ", text, flags=re.M)
+    for (name, p), section in zip(sub.choices.items(), sections[1:]):
+        assert section.startswith(f"{name}\n")
+        assert "usage: " not in section and f"dynmodels {name}" in section  # the usage, without argparse's prefix
+        for action in p._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            for flag in action.option_strings:
+                assert f"`{flag}`" in section, (name, flag)
+            keys = [f"`{f}`" for f in action.option_strings] or [action.metavar]  # a positional: its metavar
+            row = next(ln for ln in section.splitlines()
+                       if ln.startswith("| ") and all(k in ln.split(" | ")[0] for k in keys))
+            assert action.help.replace("|", "\\|") in row, (name, action.dest)
+    assert "`--version`" in sections[0] and "`-h`, `--help`" in sections[0]
+    assert "| `--t-final` | `T` |  | run length [s] (default: the plant's t_final, at most 10 s) |" in sections[5]
+    assert "| `--engine` | `{local,ray}` | `local` |" in text and "| `NAME` |" in text
+    assert text.endswith("\n") and "\n\n\n" not in text
+
+
+# --- progress only where a person watches (issue 18) ---------------------------------------------------------
+def _run(argv, cwd, tty: bool):
+    """The console script with stderr a pipe or (``tty``) a pseudo-terminal: (status, stdout, stderr)."""
+    exe = os.path.join(os.path.dirname(sys.executable), "dynmodels")
+    if not tty:
+        done = subprocess.run([exe, *argv], capture_output=True, text=True, cwd=cwd, timeout=300)
+        return done.returncode, done.stdout, done.stderr
+    import fcntl
+    import struct
+    import termios
+
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal has a size
+    try:
+        proc = subprocess.Popen([exe, *argv], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=slave, cwd=cwd)
+        os.close(slave)
+        err = b""
+        while True:
+            try:
+                data = os.read(master, 65536)
+            except OSError:  # EIO: every writer closed the terminal
+                break
+            if not data:
+                break
+            err += data
+        out = proc.stdout.read().decode()
+        proc.stdout.close()
+        return proc.wait(timeout=300), out, err.decode()
+    finally:
+        os.close(master)
+
+
+RENDER = ["render", "pendulum", "--t-final", "0.4", "--fps", "10", "--size", "64x48", "-o", "p.mp4"]
+SWEEP = ["sweep", "pendulum", "--grid", "l=0.5:2:4", "--t-final", "0.05", "-o", "s.nc"]
+
+
+def test_no_progress_frames_in_a_pipe(tmp_path):
+    status, out, err = _run(RENDER, tmp_path, tty=False)
+    assert status == 0 and out == "wrote p.mp4: 5 frames at 10 fps\n"
+    assert "\r" not in err and err == "render pendulum: 5/5 frames\n"  # one line when done, not 5 frames
+    status, out, err = _run(SWEEP, tmp_path, tty=False)
+    assert status == 0 and out.startswith("wrote s.nc: 4 points x 1 run")
+    assert "\r" not in err and err == "sweep pendulum: 4/4 points\n"
+    status, out, err = _run([*SWEEP, "--quiet"], tmp_path, tty=False)
+    assert status == 0 and err == ""
+
+
+def test_progress_bars_on_a_terminal(tmp_path):
+    status, out, err = _run(RENDER, tmp_path, tty=True)
+    assert status == 0 and out == "wrote p.mp4: 5 frames at 10 fps\n"
+    frames = re.findall(r"\r\[[#.]{30}\] (\d)/5 frames", err)
+    assert frames == ["1", "2", "3", "4", "5"], err
+    status, out, err = _run(SWEEP, tmp_path, tty=True)
+    assert status == 0 and out.startswith("wrote s.nc: 4 points x 1 run")
+    assert re.search(r"\rsweep pendulum: 100%.*\| 4/4 \[", err) and "4/4 points" not in err, err
+
+
+def test_a_sweep_in_a_notebook_shows_its_progress():
+    """tqdm.auto in a Jupyter kernel: the notebook's bar (its widget with ipywidgets, else tqdm's text bar,
+    which the notebook shows), though the kernel's stderr is no terminal."""
+    import nbclient
+    import nbformat
+
+    code = ("import sys, dynmodels\n"
+            "print(sys.stderr.isatty())\n"
+            "ds = dynmodels.sweep('pendulum', {'l': [1.0, 2.0]}, t_final=0.05, progress=True)")
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
+    nbclient.NotebookClient(nb, timeout=120, kernel_name="python3").execute()
+    outputs = nb.cells[0].outputs
+    assert [o.text for o in outputs if o.get("name") == "stdout"] == ["False\n"]  # stderr is no terminal, yet:
+    text = "".join(o.get("text", "") + o.get("data", {}).get("text/plain", "") for o in outputs)
+    assert re.search(r"sweep pendulum: 100%.*2/2", text) and "2/2 points" not in text, text
