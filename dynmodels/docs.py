@@ -258,6 +258,53 @@ def markdown(names=None) -> str:
     return "\n".join(out).rstrip("\n") + "\n"
 
 
+def conventions_rows(names=None) -> list[dict]:
+    """The conventions of every registered plant (or ``names``) as rows, a row per state and input in the
+    book's order: plant, name, kind ("state" or "input"), unit, zero and sign (``Plant.conventions``),
+    and order ("x1", "x2", ... and "u1", ...: its place in the book's state or input vector)."""
+    rows = []
+    for name in registry() if names is None else names:
+        cls = plant_class(name)
+        table = getattr(cls, "conventions", {})
+        for kind, letter, keys in (("state", "x", cls.states), ("input", "u", cls.inputs)):
+            for i, key in enumerate(keys, 1):
+                unit, meaning = table.get(key, ("", "(not given)"))
+                rows.append({"plant": cls.name, "name": key, "kind": kind, "unit": unit, "zero_and_sign": meaning,
+                             "order": f"{letter}{i}"})
+    return rows
+
+
+def conventions_markdown(names=None) -> str:
+    """One Markdown table of every plant's states and inputs (or ``names``'), generated from the registry:
+    a row per state and input, with its kind, unit, what 0 is and which sign is positive, and its place in
+    the book's order (``conventions_rows``). docs/conventions.md includes it.
+
+    Parameters
+    ----------
+    names : iterable of str, optional
+        Plant names; all of them by default.
+
+    Returns
+    -------
+    str
+        The table, ending in a newline.
+
+    Raises
+    ------
+    UnknownPlantError
+        A name that is not a plant.
+
+    Examples
+    --------
+    >>> print(conventions_markdown(["pendulum"]).splitlines()[2])
+    | `pendulum` | `theta` | state | rad | 0 hanging straight down; ... | x1 |
+    """
+    rows = conventions_rows(names)
+    return "\n".join(_md_table(("plant", "name", "kind", "unit", "zero and sign", "book order"),
+                               [(f"`{r['plant']}`", f"`{r['name']}`", r["kind"], r["unit"], r["zero_and_sign"],
+                                 r["order"]) for r in rows])) + "\n"
+
+
 def write(path) -> str:
     """Write ``markdown()`` to ``path`` (whole or not at all); returns the text."""
     from .trajectory import write_atomic

@@ -52,6 +52,10 @@ class Plant:
     equations: ClassVar[str]
     states: ClassVar[tuple[str, ...]]
     inputs: ClassVar[tuple[str, ...]]
+    # Every state and input name -> (its unit, what 0 is and which sign is positive), from the module
+    # docstring, the MJCF's axes and the book's equations: docs.conventions_markdown makes the docs table of
+    # them, and tests/test_conventions.py checks the names and, by simulation, the signs.
+    conventions: ClassVar[dict[str, tuple[str, str]]]
     parameters: ClassVar[tuple[Param, ...]]
     presets: ClassVar[dict[str, dict[str, float]]] = {}
     default_x0: ClassVar[tuple[float, ...]]

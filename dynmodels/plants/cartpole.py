@@ -71,6 +71,10 @@ from ..plant import MujocoPlant, point_inertia
 
 
 class CartPole(MujocoPlant):
+    """Stick balancer (cart-pole) with Coulomb cart friction: Zak, *Systems and Control*, Section 1.7.4.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.cartpole``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "cartpole"
     title = "stick balancer (cart-pole) with Coulomb cart friction"
     section = "Section 1.7.4"
@@ -78,6 +82,16 @@ class CartPole(MujocoPlant):
     equations = "(1.62)-(1.79)"
     states = ("theta", "theta_dot", "x", "x_dot")
     inputs = ("u",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "theta": ("rad", "0 the stick upright (+z); positive tips its top toward +x, the cart's positive "
+                         "direction: counter-clockwise seen from +y (the hinge axis), clockwise in the front "
+                         "camera's view from -y"),
+        "theta_dot": ("rad/s", "0 at rest; positive: theta increasing"),
+        "x": ("m", "cart position; 0 at the track's centre (the world origin); positive toward +x, to the right in "
+                   "the front camera's view"),
+        "x_dot": ("m/s", "0 at rest; positive: the cart moving toward +x"),
+        "u": ("N", "force on the cart along the track; 0 none; positive pushes the cart toward +x"),
+    }
     parameters = (
         Param("m", 0.1, "kg", "stick mass", source="Barto, Sutton & Anderson (1983)"),
         Param("M", 1.0, "kg", "cart mass", source="Barto, Sutton & Anderson (1983)"),

@@ -53,12 +53,22 @@ BD = "Boyce & DiPrima, Elementary Differential Equations, Sec. 9.4 (a coexistenc
 
 
 class CompetingSpecies(Population):
+    """Two competing species: Zak, *Systems and Control*, Section 1.7.5.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.competing_species``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "competing_species"
     title = "two competing species"
     section = "Section 1.7.5"
     equations = "(1.85)-(1.86)"
     states = ("x1", "x2")
     inputs = ()
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x1": ("1", "species 1's population in scaled units (alone it levels off at r1/c1); 0 absent; never "
+                    "negative"),
+        "x2": ("1", "species 2's population in scaled units (alone it levels off at r2/c2); 0 absent; never "
+                    "negative"),
+    }
     parameters = (
         Param("r1", 1.0, "1/time", "growth rate of species 1 alone (saturates at r1/c1)", source=BD),
         Param("r2", 0.75, "1/time", "growth rate of species 2 alone (saturates at r2/c2)", source=BD),

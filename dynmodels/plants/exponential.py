@@ -36,12 +36,19 @@ from ..population import Population, PopulationCheck
 
 
 class Exponential(Population):
+    """Exponential (Malthusian) population growth: Zak, *Systems and Control*, Section 1.7.5.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.exponential``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "exponential"
     title = "exponential (Malthusian) population growth"
     section = "Section 1.7.5"
     equations = "(1.80)-(1.81)"
     states = ("x",)
     inputs = ()
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x": ("1", "population in units of the default x0 (one unit); 0 none (it stays 0); never negative"),
+    }
     parameters = (
         Param("r", 0.71, "1/yr", "growth rate (r < 0: decay)", range="real",
               source="chosen: the halibut's intrinsic rate, as in the logistic plant "

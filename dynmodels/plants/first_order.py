@@ -31,12 +31,19 @@ from ..plant import OdePlant
 
 
 class FirstOrder(OdePlant):
+    """First-order linear system: Zak, *Systems and Control*, Example 1.1.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.first_order``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "first_order"
     title = "first-order linear system"
     section = "Example 1.1"
     equations = "x_dot = a x"
     states = ("x",)
     inputs = ()
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x": ("1", "the state, dimensionless (the book gives no unit); 0 the equilibrium; either sign"),
+    }
     parameters = (Param("a", -1.0, "1/s", "rate", range="real", source="chosen: a unit time constant"),)
     default_x0 = (1.0,)
     linear = True  # x_dot = a x

@@ -91,6 +91,10 @@ _ENGINE = "chosen: a mill steam engine of ~50 kW at 60 rpm (see the module docst
 
 
 class Governor(MujocoPlant):
+    """Watt's centrifugal governor: Zak, *Systems and Control*, Section 1.7.1.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.governor``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "governor"
     title = "Watt's centrifugal governor"
     section = "Section 1.7.1"
@@ -98,6 +102,16 @@ class Governor(MujocoPlant):
     equations = "(1.38)"
     states = ("phi", "phi_dot", "omega")
     inputs = ("dtau",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "phi": ("rad", "arm angle from the spindle's downward vertical (the mean of the two arms'); 0 the weights "
+                       "hanging against the spindle; positive swings both outward (arm1 about +y toward -x, arm2 "
+                       "about -y toward +x)"),
+        "phi_dot": ("rad/s", "0 at rest; positive: the weights swinging outward"),
+        "omega": ("rad/s", "engine (flywheel) speed, the spindle turning at N omega about +z; 0 stopped; positive "
+                           "counter-clockwise seen from above (+z)"),
+        "dtau": ("N m", "a load step added to tau; 0 the book's model; positive slows the engine (omega_dot falls "
+                        "by dtau / I)"),
+    }
     parameters = (
         Param("m", 2.5, "kg", "mass of each weight", source=_ENGINE),
         Param("g", 9.81, "m/s^2", "gravity", range="nonnegative", source="standard gravity"),

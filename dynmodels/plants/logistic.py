@@ -40,12 +40,19 @@ HALIBUT = "Boyce & DiPrima, Elementary Differential Equations, Sec. 2.5 (Pacific
 
 
 class Logistic(Population):
+    """Logistic (Verhulst) population growth: Zak, *Systems and Control*, Section 1.7.5.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.logistic``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "logistic"
     title = "logistic (Verhulst) population growth"
     section = "Section 1.7.5"
     equations = "(1.82)-(1.83)"
     states = ("x",)
     inputs = ()
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x": ("1e6 kg", "biomass; 0 none (it stays 0); never negative; it tends to the carrying capacity K"),
+    }
     parameters = (
         Param("r", 0.71, "1/yr", "intrinsic growth rate", source=HALIBUT),
         Param("K", 80.5, "1e6 kg", "carrying capacity (saturation level)", source=HALIBUT),

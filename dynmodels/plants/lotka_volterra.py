@@ -58,12 +58,20 @@ BD = "Boyce & DiPrima, Elementary Differential Equations, Sec. 9.5 (predator-pre
 
 
 class LotkaVolterra(Population):
+    """Predator and prey (Lotka-Volterra): Zak, *Systems and Control*, Section 1.7.5.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.lotka_volterra``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "lotka_volterra"
     title = "predator and prey (Lotka-Volterra)"
     section = "Section 1.7.5"
     equations = "(1.89)"
     states = ("x1", "x2")  # prey, predator
     inputs = ()
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x1": ("1", "prey population in scaled units; 0 absent; never negative"),
+        "x2": ("1", "predator population in scaled units; 0 absent; never negative"),
+    }
     parameters = (
         Param("r1", 1.0, "1/time", "growth rate of the prey alone", source=BD),
         Param("r2", 0.75, "1/time", "death rate of the predators alone", source=BD),

@@ -59,12 +59,27 @@ from ..plant import MujocoPlant
 
 
 class MachineTool(MujocoPlant):
+    """Machine-tool table drive (geared motor, torsional lead screw): Zak, *Systems and Control*, Exercise 1.6.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.machine_tool``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "machine_tool"
     title = "machine-tool table drive (geared motor, torsional lead screw)"
     section = "Exercise 1.6"
     equations = "Ex. 1.6 (Table 1.5)"
     states = ("theta_m", "theta_m_dot", "theta_l", "theta_l_dot")
     inputs = ("tau_m",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "theta_m": ("rad", "motor angle; 0 the motor's rest position (its stripe at +z); positive "
+                           "counter-clockwise about +x (the shaft axis) seen from +x"),
+        "theta_m_dot": ("rad/s", "0 at rest; positive: theta_m increasing"),
+        "theta_l": ("rad", "load angle, the output; 0 the load's rest position (its stripe at +z), the screw "
+                           "untwisted at theta_m = 0 (its twist is N theta_m - theta_l); positive "
+                           "counter-clockwise about +x seen from +x"),
+        "theta_l_dot": ("rad/s", "0 at rest; positive: theta_l increasing"),
+        "tau_m": ("N m", "motor torque; 0 none; positive drives theta_m positive (and through the gear and screw, "
+                         "theta_l)"),
+    }
     outputs = ("theta_l",)
     parameters = (
         Param("I_m", 1e-4, "N m s^2/rad", "motor inertia"),

@@ -38,12 +38,22 @@ _CHOSEN = "chosen: a lightly damped lab oscillator, w_n = 10 rad/s, zeta = 0.1"
 
 
 class MassSpringDamper(MujocoPlant):
+    """Mass-spring-damper: Zak, *Systems and Control*, Exercise 1.9.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.mass_spring_damper``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "mass_spring_damper"
     title = "mass-spring-damper"
     section = "Exercise 1.9"
     equations = "Ex. 1.9"
     states = ("x", "x_dot")
     inputs = ("F",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x": ("m", "mass position; 0 the spring's rest position; positive toward +x, to the right in the side "
+                   "camera's view"),
+        "x_dot": ("m/s", "0 at rest; positive: the mass moving toward +x"),
+        "F": ("N", "force on the mass; 0 none; positive pushes it toward +x"),
+    }
     parameters = (
         Param("M", 1.0, "kg", "mass", source=_CHOSEN),
         Param("B", 2.0, "N s/m", "damping", range="nonnegative", source=_CHOSEN),

@@ -41,12 +41,22 @@ from ..plant import MujocoPlant, point_inertia
 
 
 class Pendulum(MujocoPlant):
+    """Simple pendulum: Zak, *Systems and Control*, Example 1.2.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.pendulum``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "pendulum"
     title = "simple pendulum"
     section = "Example 1.2"
     equations = "Ex. 1.2"
     states = ("theta", "theta_dot")
     inputs = ("u",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "theta": ("rad", "0 hanging straight down; positive counter-clockwise seen from +y (the hinge axis): the "
+                         "bob swings toward -x, to the left in the front camera's view from -y"),
+        "theta_dot": ("rad/s", "0 at rest; positive: theta increasing"),
+        "u": ("N m", "hub torque about the hinge axis +y; 0 the book's model; positive drives theta positive"),
+    }
     parameters = (
         Param("M", 3.0, "kg", "bob mass"),
         Param("l", 2.0, "m", "rod length"),

@@ -57,12 +57,29 @@ from ..plant import MujocoPlant
 
 
 class QuarterCar(MujocoPlant):
+    """Quarter-car suspension: Zak, *Systems and Control*, Exercise 1.5.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.quarter_car``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "quarter_car"
     title = "quarter-car suspension"
     section = "Exercise 1.5"
     equations = "Ex. 1.5 (Table 1.4)"
     states = ("z_s_minus_z_u", "z_s_dot", "z_u_minus_z_r", "z_u_dot")
     inputs = ("F_a", "d")
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "z_s_minus_z_u": ("m", "suspension stroke z_s - z_u; 0 at the static equilibrium (the book's coordinates "
+                               "leave gravity out); positive: the body higher above the axle, the suspension "
+                               "extended"),
+        "z_s_dot": ("m/s", "body (sprung-mass) velocity; 0 at rest; positive up (+z)"),
+        "z_u_minus_z_r": ("m", "tyre deflection z_u - z_r; 0 at the static equilibrium; positive: the axle higher "
+                               "above the road, the tyre less compressed"),
+        "z_u_dot": ("m/s", "axle (unsprung-mass) velocity; 0 at rest; positive up (+z)"),
+        "F_a": ("N", "actuator force between body and axle; 0 a passive suspension; positive pushes the body up "
+                     "and the axle down"),
+        "d": ("m/s", "road velocity z_r_dot, a disturbance; 0 a level road; positive: the road rising under the "
+                     "tyre"),
+    }
     outputs = ("z_s_dot",)
     parameters = (
         Param("m_s", 355.0, "kg", "sprung mass"),

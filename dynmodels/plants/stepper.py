@@ -91,12 +91,28 @@ SEQUENCES = {
 
 
 class Stepper(MujocoPlant):
+    """Permanent-magnet stepper motor: Zak, *Systems and Control*, Section 1.7.3.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.stepper``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "stepper"
     title = "permanent-magnet stepper motor"
     section = "Section 1.7.3"
     equations = "(1.61)"
     states = ("theta", "omega", "i_a", "i_b")
     inputs = ("v_a", "v_b")
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "theta": ("rad", "rotor angle; 0 where phase a alone holds the rotor (R_t theta = 0); positive "
+                         "counter-clockwise about +z (the shaft) seen from +z, as in the top camera's view"),
+        "omega": ("rad/s", "0 at rest; positive: theta increasing"),
+        "i_a": ("A", "phase a current; 0 none; positive: the direction a positive v_a drives, which holds the "
+                     "rotor at R_t theta = 0"),
+        "i_b": ("A", "phase b current; 0 none; positive: the direction a positive v_b drives, which holds the "
+                     "rotor at R_t theta = pi/2, one step ahead"),
+        "v_a": ("V", "phase a voltage; 0 off; positive drives i_a positive"),
+        "v_b": ("V", "phase b voltage; 0 off; positive drives i_b positive, stepping a rotor held by phase a "
+                     "toward positive theta"),
+    }
     parameters = (
         Param("R", 10.0, "ohm", "winding resistance per phase", range="nonnegative", source=_TYPICAL),
         Param("L", 0.01, "H", "winding inductance per phase", source=_TYPICAL),

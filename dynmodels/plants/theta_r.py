@@ -45,12 +45,26 @@ from ..plant import MujocoPlant, point_inertia
 
 
 class ThetaR(MujocoPlant):
+    """Theta-r robot arm: Zak, *Systems and Control*, Example 1.3.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.theta_r``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "theta_r"
     title = "theta-r robot arm"
     section = "Example 1.3"
     equations = "(1.33)"
     states = ("theta", "theta_dot", "r", "r_dot")
     inputs = ("T_theta", "F_r")
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "theta": ("rad", "arm angle; 0 horizontal, along +x; positive lifts the arm toward +z (up): "
+                         "counter-clockwise in the front camera's view from -y (the hinge axis is -y)"),
+        "theta_dot": ("rad/s", "0 at rest; positive: theta increasing, the arm rising"),
+        "r": ("m", "the load's distance from the hub along the arm; 0 at the hub; positive outward"),
+        "r_dot": ("m/s", "0 at rest; positive: the piston extending"),
+        "T_theta": ("N m", "hub torque; 0 none (gravity then pulls the arm down); positive drives theta positive, "
+                           "lifting the arm"),
+        "F_r": ("N", "radial force on the load; 0 none; positive pushes it outward, r increasing"),
+    }
     parameters = (
         Param("m1", 10.0, "kg", "lumped arm mass"),
         Param("r1", 1.0, "m", "radius of the lumped mass"),

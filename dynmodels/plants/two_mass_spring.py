@@ -40,12 +40,25 @@ from ..plant import MujocoPlant
 
 
 class TwoMassSpring(MujocoPlant):
+    """Two carts joined by a spring: Zak, *Systems and Control*, Exercise 1.8.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.two_mass_spring``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "two_mass_spring"
     title = "two carts joined by a spring"
     section = "Exercise 1.8"
     equations = "Ex. 1.8"
     states = ("x1", "x1_dot", "x2", "x2_dot")
     inputs = ("u",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "x1": ("m", "cart 1's displacement (the left cart, drawn at x = -0.5 m); 0 its rest position, with x2 = 0 "
+                    "the spring unstretched (its length x1 - x2 = 0); positive toward +x, toward cart 2"),
+        "x1_dot": ("m/s", "0 at rest; positive: cart 1 moving toward +x"),
+        "x2": ("m", "cart 2's displacement, the output (the right cart, drawn at x = +0.5 m); 0 its rest position; "
+                    "positive toward +x, away from cart 1"),
+        "x2_dot": ("m/s", "0 at rest; positive: cart 2 moving toward +x"),
+        "u": ("N", "force on cart 1; 0 none; positive pushes it toward +x, toward cart 2"),
+    }
     outputs = ("x2",)
     parameters = (
         Param("m1", 1.0, "kg", "mass of cart 1 (pushed)"),

@@ -66,12 +66,22 @@ LEVEL_NOISE = 1e-9
 
 
 class TwoTank(OdePlant):
+    """Two-tank pumped storage: Zak, *Systems and Control*, Exercise 1.4.
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.two_tank``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "two_tank"
     title = "two-tank pumped storage"
     section = "Exercise 1.4"
     equations = "Ex. 1.4 (Table 1.3)"
     states = ("h1", "h2")
     inputs = ("q_i",)
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "h1": ("m", "water height in tank 1; 0 empty; never negative"),
+        "h2": ("m", "water height in tank 2; 0 empty; never negative"),
+        "q_i": ("m^3/s", "pump flow into tank 1; 0 off; positive fills tank 1 (negative: the pump run backwards, "
+                         "drawing water out)"),
+    }
     parameters = (
         Param("D1", 2.0, "m", "diameter of tank 1"),
         Param("D2", 3.0, "m", "diameter of tank 2"),

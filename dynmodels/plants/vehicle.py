@@ -106,12 +106,29 @@ def _id(model, kind: str, name: str) -> int:
 
 
 class Vehicle(MujocoPlant):
+    """Ground vehicle (bicycle model) in a lane change: Zak, *Systems and Control*, Section 1.7.2.
+
+    Its equations, parameters, MuJoCo model and checks: the docstring of ``dynmodels.plants.vehicle``.
+    ``conventions`` gives each state's and input's unit, zero and sign."""
     name = "vehicle"
     title = "ground vehicle (bicycle model) in a lane change"
     section = "Section 1.7.2"
     equations = "(1.54)"
     states = ("y_dot", "theta", "omega_z", "Y")
     inputs = ("delta_f", "delta_r")
+    conventions = {  # name -> (unit, what zero is and which sign is positive)
+        "y_dot": ("m/s", "lateral velocity in the car's frame (SAE: y to the right); 0 no sideslip; positive: "
+                         "sliding to the right"),
+        "theta": ("rad", "heading; 0 along the fixed X axis (the lane's direction); positive clockwise seen from "
+                         "above (SAE, z down): heading to the right"),
+        "omega_z": ("rad/s", "yaw rate; 0 straight on; positive turning right (clockwise seen from above)"),
+        "Y": ("m", "lateral position in the fixed frame; 0 the starting line of travel (the lane's centre); "
+                   "positive to the left (MuJoCo's +Y), so Y_dot = -v_x theta - y_dot"),
+        "delta_f": ("rad", "front steering angle; 0 straight; positive steers right (SAE), turning the car "
+                           "clockwise"),
+        "delta_r": ("rad", "rear steering angle; 0 straight; positive steers the rear wheels right, which turns "
+                           "the car counter-clockwise (left)"),
+    }
     parameters = (
         Param("C_af", 30000.0, "N/rad", "front cornering stiffness (per tyre)"),
         Param("C_ar", 30000.0, "N/rad", "rear cornering stiffness (per tyre)"),
