@@ -23,7 +23,23 @@ POLICIES = ("baseline", "zero", "random")
 
 
 def task_name(plant: str, task: str) -> str:
-    """A task as ``dynmodels baselines --tasks`` takes it and its table prints it: ``"cartpole-balance"``."""
+    """A task as ``dynmodels baselines --tasks`` takes it and ``table`` prints it.
+
+    Parameters
+    ----------
+    plant, task : str
+        The domain and the task of dynmodels.suite.
+
+    Returns
+    -------
+    str
+        ``"DOMAIN-TASK"``, one spelling for input and output.
+
+    Examples
+    --------
+    >>> task_name("cartpole", "balance")
+    'cartpole-balance'
+    """
     return f"{plant}-{task}"
 
 
@@ -169,8 +185,27 @@ def as_dicts(scores: list[Score]) -> list[dict]:
 
 
 def table(scores: list[Score]) -> str:
-    """One row a task: each policy's mean per-step reward +- its spread over seeds, and the larger of the
-    zero and random policies' scores as a fraction of the baseline's."""
+    """The scores as an aligned text table (``dynmodels baselines``).
+
+    Parameters
+    ----------
+    scores : list of Score
+        From ``evaluate`` or ``compare``.
+
+    Returns
+    -------
+    str
+        One row a task, named as ``task_name`` spells it (``cartpole-balance``, what ``--tasks`` takes):
+        each policy's mean per-step reward +- its spread over seeds, and the larger of the zero and random
+        policies' scores as a fraction of the baseline's.
+
+    Examples
+    --------
+    >>> print(table([Score("pendulum", "swingup", "baseline", 0.8, 0.01, 10)]))  # doctest: +NORMALIZE_WHITESPACE
+    task              baseline        zero  random  best other / baseline
+    ----------------  --------------  ----  ------  ---------------------
+    pendulum-swingup  0.800 +- 0.010  -     -       -
+    """
     rows = [("task", "baseline", "zero", "random", "best other / baseline")]
     by_task: dict[tuple[str, str], dict[str, Score]] = {}
     for s in scores:

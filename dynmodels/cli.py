@@ -492,8 +492,23 @@ def _commands(parser) -> list[tuple[str, str, argparse.ArgumentParser]]:
 
 
 def _cell(text: str) -> str:
-    """Text for a Markdown table cell: a pipe would end the cell."""
-    return text.replace("|", "\\|")
+    """Markdown (with `code` spans) for a table cell, where a bare pipe would end the cell: escaped as ``\\|``
+    in text, and in a code span (where Python-Markdown would show the backslash) the span is written as HTML
+    ``<code>`` with ``&#124;``."""
+    import html
+
+    parts = text.split("`")
+    if len(parts) % 2 == 0:  # an unpaired backtick: no code spans, plain text
+        return text.replace("|", "\\|")
+    out = []
+    for i, part in enumerate(parts):
+        if i % 2 == 0:
+            out.append(part.replace("|", "\\|"))
+        elif "|" in part:
+            out.append("<code>" + html.escape(part, quote=False).replace("|", "&#124;") + "</code>")
+        else:
+            out.append(f"`{part}`")
+    return "".join(out)
 
 
 def _usage(parser) -> str:
@@ -552,7 +567,7 @@ def reference_markdown() -> str:
             rows.append(f"| {_cell(flags)} | {_cell(value)} | {_cell(_default(action))} | {_cell(action.help)} |")
         return rows
 
-    lines = ["# Command line", "", _cell(parser.description), "",
+    lines = ["# CLI reference", "", parser.description, "",
              "Generated from `dynmodels.cli.build_parser()` by `dynmodels.cli.reference_markdown()`. Every command "
              "also takes `-h`, `--help`: its help, printed.", "", "```text", _usage(parser), "```", ""]
     lines += table(parser) + [""]

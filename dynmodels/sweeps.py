@@ -341,22 +341,79 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
           integrator: str | None = None, params: Mapping | None = None, preset: str | None = None,
           engine: str = "local", ray_address: str | None = None, progress: bool = False, chunk: int | None = None,
           out=None, field: str = "out"):
-    """Run plant ``name`` at every point of ``grid`` ({parameter: values}, an outer product in dict
-    order) and return an xarray Dataset of the runs (layout: the module docstring, docs/sweeps.md).
+    """Run plant ``name`` at every point of ``grid`` and return an xarray Dataset of the runs.
 
-    ``x0``, ``t_final``, ``u``, ``dt``, ``t0`` and ``integrator`` are those of ``Plant.simulate`` and the
-    same for every point (None: each point's default x0 and the plant's t_final; a point's default step,
-    which must then be the same at every point). ``x0`` of shape (B, n), or ``u`` of shape (B, N, m), adds
-    a ``run`` dimension; ``u`` is open loop (None, a constant or an array; a feedback callable is refused).
-    ``params`` and ``preset`` set the parameters that are not swept. ``chunk`` points are built and run at
-    a time (default: enough to keep every core busy, at least 1/32 of the points, so that the progress bar
-    moves). ``progress``: a tqdm.auto bar where a person watches, that is in a Jupyter notebook (its widget)
-    or with stderr a terminal; elsewhere (a pipe, a log) no bar, and one line on stderr when the sweep is done
-    ("sweep NAME: N/N points"). ``engine="ray"`` runs the chunks as Ray tasks on the cluster this process
-    is connected to (``ray.init(address=...)`` first, or ``ray_address=``; with neither, ``ray.init()``
-    starts a local Ray instance), with results bit for bit those of ``engine="local"``. ``out``: a ``.nc``
-    path, checked before any run (``check_output``, with the result's size) and written atomically with
-    ``dataset_to_file`` before the Dataset is returned (``field``: what messages call it)."""
+    The layout of the Dataset: the module docstring, docs/sweeps.md. Every point's run is bit for bit its
+    single run, ``load(name, preset, **params, **point).simulate(...)``.
+
+    Parameters
+    ----------
+    name : str
+        The plant (``dynmodels.names()``).
+    grid : dict
+        {parameter: values}, an outer product in dict order; each list of distinct numbers (one value is a
+        list of one).
+    x0, t_final, u, dt
+        Those of ``Plant.simulate``, the same for every point. None: each point's default x0, the plant's
+        t_final, zero input, each point's default step (which must then be the same at every point). ``x0``
+        of shape (B, n), or ``u`` of shape (B, N, m), adds a ``run`` dimension; ``u`` is open loop (None, a
+        constant or an array; a feedback callable is refused).
+    t0 : float
+        The start time.
+    integrator : str, optional
+        MuJoCo's integrator (default: the model's); MuJoCo plants only.
+    params : dict, optional
+        {parameter: value}: the parameters that are not swept.
+    preset : str, optional
+        A named parameter set, applied before ``params`` and each point.
+    engine : {"local", "ray"}
+        ``"ray"`` runs the chunks as Ray tasks on the cluster this process is connected to
+        (``ray.init(address=...)`` first, or ``ray_address=``; with neither, ``ray.init()`` starts a local
+        Ray instance), with results bit for bit those of ``"local"``.
+    ray_address : str, optional
+        With ``engine="ray"``: the cluster's address (``"auto"``, ``"ray://HOST:10001"``).
+    progress : bool
+        Show the progress where a person watches: a ``tqdm.auto`` bar in a Jupyter notebook (its widget, or
+        tqdm's text bar without ipywidgets) or with stderr a terminal. Elsewhere (a pipe, a log) no bar,
+        whose carriage-return frames would flood it, and one line on stderr once the sweep is done
+        (``"sweep NAME: N/N points"``).
+    chunk : int, optional
+        Points built and run at a time (default: enough to keep every core busy, at least 1/32 of the
+        points, so that the progress moves).
+    out : str or path, optional
+        A ``.nc`` path, checked before any run (``check_output``, with the result's size) and written
+        atomically with ``dataset_to_file`` before the Dataset is returned.
+    field : str
+        What messages call ``out``.
+
+    Returns
+    -------
+    xarray.Dataset
+        One float64 variable per state, per input and per MuJoCo signal, each over (*grid, [run], time).
+
+    Raises
+    ------
+    UnknownPlantError
+        ``name`` is no plant (with the closest names).
+    ParameterError
+        A grid entry is no parameter of the plant, or a point's parameters are out of range or refused by
+        MuJoCo (the message names the point).
+    InputError
+        A bad ``grid``, ``params``, ``u``, ``engine``, ``ray_address``, ``chunk`` or ``integrator``, points
+        with different default steps, or a result above the memory cap; an ``out`` that cannot be written
+        (OutputError, an InputError) before any run.
+    SimulationError
+        A run diverged (the message names its point, and its run in a batch).
+    DynmodelsError
+        ``engine="ray"`` without Ray installed.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> ds = dynmodels.sweep("pendulum", {"l": [0.5, 1.0, 2.0]}, t_final=1.0)
+    >>> ds["theta"].sizes["l"]
+    3
+    """
     if out is not None:
         check_output(out, SUFFIXES, field=field)
     if engine not in ENGINES:

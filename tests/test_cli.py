@@ -445,7 +445,14 @@ def test_reference_markdown_names_every_command_and_option():
             row = next(ln for ln in section.splitlines()
                        if ln.startswith("| ") and all(k in ln.split(" | ")[0] for k in keys))
             assert action.help.replace("|", "\\|") in row, (name, action.dest)
+    assert sections[0].startswith("# CLI reference\n")
     assert "`--version`" in sections[0] and "`-h`, `--help`" in sections[0]
+    rows = [ln for ln in text.splitlines() if ln.startswith("| ")]
+    assert len(rows) > 60
+    for row in rows:  # four cells: no pipe of a help text or metavar splits one
+        bare = re.sub(r"<code>.*?</code>|`[^`]*`", "", row).replace("\\|", "")
+        assert bare.count("|") == 5, row
+    assert "| `--grid` | <code>NAME=A:B:N&#124;NAME=V1,V2,...</code> | required |" in text
     assert "| `--t-final` | `T` |  | run length [s] (default: the plant's t_final, at most 10 s) |" in sections[5]
     assert "| `--engine` | `{local,ray}` | `local` |" in text and "| `NAME` |" in text
     assert text.endswith("\n") and "\n\n\n" not in text
