@@ -8,6 +8,7 @@ import json
 import os
 import re
 import tempfile
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -538,6 +539,8 @@ def _load_csv(cls, path: Path) -> Trajectory:
     sidecar = sidecar_path(path)
     with open(path, encoding="utf-8", errors="replace") as fh:
         first = fh.readline()
+    if not first:
+        raise InputError(f"{what} is empty (0 bytes): not a trajectory table")
     if first.startswith(_OLD_CSV_HEADER):  # the first format: the metadata on the first line, then the names
         h = _header_fields(_json(first.removeprefix(_OLD_CSV_HEADER), f"{what}'s header line"),
                            f"{what}'s header line")
@@ -563,8 +566,10 @@ def _load_csv(cls, path: Path) -> Trajectory:
     n, m, s = len(h["states"]), len(h["inputs"]), len(h["signals"])
     width = 1 + n + m + s
     try:
-        table = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2, dtype=np.float64,
-                           converters=lambda v: float(v) if v.strip() else np.nan)
+        with warnings.catch_warnings():  # numpy warns of a table without rows: the check below says so
+            warnings.simplefilter("ignore", UserWarning)
+            table = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2, dtype=np.float64,
+                               converters=lambda v: float(v) if v.strip() else np.nan)
     except ValueError:
         raise InputError(f"{what}: {_bad_row(path, skip, width)}") from None
     if table.shape[0] == 0:

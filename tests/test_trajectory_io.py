@@ -218,3 +218,13 @@ def test_a_users_own_ffmpeg_is_left_alone(tmp_path):
     out = _python(f"import dynmodels, mediapy\n{show}\nprint(len(mediapy.read_video({str(VIDEO)!r})))",
                   path=os.pathsep.join([str(tmp_path), "/usr/bin", "/bin"]))
     assert out[:2] == ["ffmpeg", str(imageio_ffmpeg.count_frames_and_secs(str(VIDEO))[0])]
+
+
+def test_an_empty_csv_or_one_without_rows_says_so(tmp_path):
+    dynmodels.load("pendulum").simulate(t_final=0.1).save(tmp_path / "run.csv")
+    (tmp_path / "run.csv").write_text("t,theta,theta_dot,u\n")
+    with pytest.raises(InputError, match=r"'.*run\.csv' has no rows of numbers below its header"):
+        Trajectory.load(tmp_path / "run.csv")
+    (tmp_path / "run.csv").write_text("")
+    with pytest.raises(InputError, match=r"'.*run\.csv' is empty \(0 bytes\)"):
+        Trajectory.load(tmp_path / "run.csv")

@@ -122,7 +122,7 @@ class Vehicle(MujocoPlant):
         "theta": ("rad", "heading; 0 along the fixed X axis (the lane's direction); positive clockwise seen from "
                          "above (SAE, z down): heading to the right"),
         "omega_z": ("rad/s", "yaw rate; 0 straight on; positive turning right (clockwise seen from above)"),
-        "Y": ("m", "lateral position in the fixed frame; 0 the starting line of travel (the lane's centre); "
+        "Y": ("m", "lateral position in the fixed frame; 0 on the fixed X axis, the line the car starts along; "
                    "positive to the left (MuJoCo's +Y), so Y_dot = -v_x theta - y_dot"),
         "delta_f": ("rad", "front steering angle; 0 straight; positive steers right (SAE), turning the car "
                            "clockwise"),
