@@ -1,4 +1,4 @@
-"""The ``dynmodels`` command: list the plants, cross-check them against the book, simulate, render, plot,
+"""The dynmodels command: list the plants, cross-check them against the book, simulate, render, plot,
 sweep a parameter grid, score the task baselines, and tour them all into a gallery.
 
 One language across the subcommands: ``-o/--out`` for every file or folder written, ``--t-final`` for every
@@ -362,6 +362,17 @@ def _add_plant_params(p) -> None:
                    help="a parameter's value; repeat for more (applied after --preset)")
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """argparse's, with an option's default value appended to its help where the help does not say it (the
+    reference page has a column for it instead: the help texts themselves do not repeat it)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.default not in (None, False, [], argparse.SUPPRESS) and "default" not in text:
+            text += " (default: %(default)s)"
+        return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser of the ``dynmodels`` command, every subcommand with its options.
 
@@ -380,28 +391,32 @@ def build_parser() -> argparse.ArgumentParser:
     """
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__.split("\n\n")[0],
+                                     formatter_class=_HelpFormatter)
     parser.add_argument("--version", action="version", version=f"dynmodels {__version__}",
                         help="print `dynmodels VERSION` and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 help="what to do; `dynmodels COMMAND --help` says more")
 
-    p = sub.add_parser("list", help="the plants: book section, equation, states, inputs")
+    def command(name, **kwargs):
+        return sub.add_parser(name, formatter_class=_HelpFormatter, **kwargs)
+
+    p = command("list", help="the plants: book section, equation, states, inputs")
     p.add_argument("--json", action="store_true", help="the same, as JSON (states and inputs as lists)")
     p.set_defaults(run=cmd_list)
 
-    p = sub.add_parser("info", help="one plant: parameters (units, ranges, sources), presets, cameras, "
+    p = command("info", help="one plant: parameters (units, ranges, sources), presets, cameras, "
                                     "dm_control tasks, figures, default run")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     p.add_argument("--json", action="store_true", help="the same, as JSON")
     p.set_defaults(run=cmd_info)
 
-    p = sub.add_parser("check", help="cross-check MuJoCo against the book's equations")
+    p = command("check", help="cross-check MuJoCo against the book's equations")
     p.add_argument("names", nargs="*", metavar="NAME", help="the plants to check (default: every plant)")
     p.add_argument("--json", action="store_true", help="every check with its numbers, as JSON")
     p.set_defaults(run=cmd_check)
 
-    p = sub.add_parser("simulate", help="simulate a plant and write its trajectory (.csv or .npz)")
+    p = command("simulate", help="simulate a plant and write its trajectory (.csv or .npz)")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     _add_t_final(p, "the plant's t_final, as `dynmodels info NAME` shows it")
     p.add_argument("--x0", help="initial state, comma-separated, book order (default: the plant's x0)")
@@ -412,7 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output file, .csv or .npz (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_simulate)
 
-    p = sub.add_parser("render", help="a headless video (.mp4 or .gif) of a plant")
+    p = command("render", help="a headless video (.mp4 or .gif) of a plant")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     _add_plant_params(p)
     _add_t_final(p, f"the plant's t_final, at most {RENDER_T_FINAL:g} s", old=("--seconds",))
@@ -429,7 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output .mp4 or .gif (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_render)
 
-    p = sub.add_parser("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
+    p = command("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
     figures = [f"{fig} ({c.name})" for c in (plant_class(n) for n in names()) for fig in c.figures]
     p.add_argument("name", metavar="NAME", help="a plant, or one of the book's figures that a plant draws: "
                    + (", ".join(figures) or "none"))
@@ -437,7 +452,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output .png (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_plot)
 
-    p = sub.add_parser("baselines", help="mean per-step reward of each task's classical baseline, the zero "
+    p = command("baselines", help="mean per-step reward of each task's classical baseline, the zero "
                                          "action and random actions over seeded episodes")
     p.add_argument("--tasks", nargs="+", metavar="TASK",
                    help="domains (cartpole) or DOMAIN-TASK (cartpole-balance), as the table prints them "
@@ -446,7 +461,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="every score, as JSON")
     p.set_defaults(run=cmd_baselines)
 
-    p = sub.add_parser("tour", help="check every plant, and render and plot each into a gallery")
+    p = command("tour", help="check every plant, and render and plot each into a gallery")
     _add_out(p, "gallery folder", default="renders")
     p.add_argument("--plants", nargs="+", metavar="NAME",
                    help="only these plants, merged into the gallery already in --out (the other plants' "
@@ -457,7 +472,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-ghost", action="store_true", help="no ghost of the book's ODE in the MuJoCo videos")
     p.set_defaults(run=cmd_tour)
 
-    p = sub.add_parser("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
+    p = command("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
                                      "file (.nc, an xarray Dataset; docs/sweeps.md)")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     p.add_argument("--grid", action="append", required=True, metavar="NAME=A:B:N|NAME=V1,V2,...",
