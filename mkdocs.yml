@@ -1,7 +1,8 @@
 # The documentation site: `python -m mkdocs build --strict` (every warning an error) writes it to
-# build/site, which works opened from the folder (file://, no network: the offline plugin, no web fonts,
-# no CDN). docs/gen_pages.py generates the plant pages, the conventions table and the CLI reference from
-# the registry at build time; docs/hooks.py completes the nav (a page a plant, every tutorial notebook).
+# build/site, which works opened from the folder (file://) with no network: no web fonts, no CDN, no
+# analytics (search needs it served: `python -m http.server -d build/site`). docs/gen_pages.py generates
+# the plant pages, the conventions table and the CLI reference from the registry at build time;
+# docs/hooks.py completes the nav (a page a plant, every tutorial notebook).
 site_name: dynmodels
 site_description: The plants of Zak's Systems and Control, chapter 1, as MuJoCo models cross-checked against the book
 site_dir: build/site
@@ -51,7 +52,6 @@ markdown_extensions:
 
 plugins:
   - search
-  - offline
   - gen-files:
       scripts:
         - docs/gen_pages.py

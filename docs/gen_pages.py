@@ -4,7 +4,7 @@ docstring, its video and check plot from renders/), the plants' overview table, 
 (``dynmodels.docs.conventions_markdown``) and the CLI reference (``dynmodels.cli.reference_markdown``).
 
 A hand-written page with a generated part holds the line ``<!-- generated: NAME -->`` where it goes
-(docs/conventions.md, docs/cli.md, docs/plants/index.md); this script replaces it in the site's copy.
+(docs/conventions.md, docs/plants/index.md); this script replaces it in the site's copy.
 The files the pages show (renders/, mjcf/) are copied into the site beside them.
 """
 
@@ -74,14 +74,13 @@ def docstring_markdown(text: str) -> str:
 
 
 def media(name: str, info: dict) -> list[str]:
-    """The plant's video and check plot from renders/, copied into the site (plants/ is one level down)."""
+    """The plant's video and check plot from renders/ (``main`` copies renders/ into the site; the plant
+    pages are one level down, in plants/)."""
     out = []
     video, poster, plot = RENDERS / f"{name}.mp4", RENDERS / f"{name}.png", RENDERS / f"{name}_check.png"
     if video.exists():
-        copy(video, f"renders/{video.name}")
         attrs = ""
         if poster.exists():
-            copy(poster, f"renders/{poster.name}")
             attrs = f' poster="../renders/{poster.name}"'
         out += [f'<video src="../renders/{video.name}"{attrs} controls muted loop playsinline preload="auto" '
                 f'style="max-width: 100%"></video>', "",
@@ -91,14 +90,12 @@ def media(name: str, info: dict) -> list[str]:
     else:
         out += [f"No video in the gallery yet: `dynmodels tour --plants {name}` renders one.", ""]
     if plot.exists():
-        copy(plot, f"renders/{plot.name}")
         out += [f"![{name}: MuJoCo against the book's ODE and the error](../renders/{plot.name})", "",
                 "The check plot (`dynmodels plot " + name + "`): the run against the book's ODE, and the "
                 "error on a log axis.", ""]
     for figure, what in info["figures"].items():
         image = RENDERS / f"{figure}.png"
         if image.exists():
-            copy(image, f"renders/{image.name}")
             out += [f"![{figure}: {what}](../renders/{image.name})", "", f"`{figure}`: {what}", ""]
     return out
 
@@ -145,12 +142,24 @@ def optional(module, name: str, page: str) -> str:
 def main() -> None:
     from dynmodels import cli
 
+    # the gallery: its page (renders/index.html, linked from docs/rendering.md), videos, posters and plots
+    for file in sorted(RENDERS.iterdir()):
+        if file.suffix in (".mp4", ".png", ".html"):
+            copy(file, f"renders/{file.name}")
+    # CONTRIBUTING.md and CHANGELOG.md are included whole by docs/contributing.md and docs/changelog.md
+    # (pymdownx.snippets, check_paths: a missing file fails the build). Until CHANGELOG.md is written the
+    # page says so instead (TEMPORARY: remove this once it exists).
+    if not (ROOT / "CHANGELOG.md").exists():
+        with mkdocs_gen_files.open("changelog.md", "w") as fh:
+            fh.write('# Changelog\n\n!!! note "Not written yet"\n    CHANGELOG.md does not exist yet.\n')
+
     for name in dynmodels.names():
         with mkdocs_gen_files.open(f"plants/{name}.md", "w") as fh:
             fh.write(plant_page(name))
     fill("plants/index.md", {"plants-table": overview()})
     fill("conventions.md", {"conventions-table": optional(docs, "conventions_markdown", "table")})
-    fill("cli.md", {"cli-reference": optional(cli, "reference_markdown", "reference")})
+    with mkdocs_gen_files.open("cli.md", "w") as fh:  # the whole page, its title included
+        fh.write(cli.reference_markdown())
 
 
 main()

@@ -15,7 +15,8 @@ import re
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
-_REMOTE_SCRIPT = re.compile(r"<script\b[^>]*\bsrc=[\"']?(?:https?:)?//[^>]*>\s*</script>", re.IGNORECASE)
+# a script from another host, or nbconvert's MathJax tag with an empty URL (mkdocs-jupyter's default)
+_REMOTE_SCRIPT = re.compile(r"<script\b[^>]*\bsrc=(?:[\"']?(?:https?:)?//[^>]*|\"\")>\s*</script>", re.IGNORECASE)
 
 
 def _section(nav: list, title: str) -> dict:
