@@ -112,8 +112,43 @@ def energy(plant) -> CheckResult | None:
 
 
 def cross_check(plant) -> list[CheckResult]:
-    """Every check that applies: MuJoCo plants get all of them; scipy plants (OdePlant) the trajectory
-    against their closed form or tight reference, and their own checks."""
+    """Every check that applies to ``plant``, MuJoCo against the book's equations: the one function that
+    ``dynmodels check`` and the tests call.
+
+    A MuJoCo plant gets ``derivatives`` (128 random states and inputs, tolerance 1e-9 relative),
+    ``trajectory`` (against ``reference``, tolerance 1e-6), ``order RK4`` and ``order EULER`` (within
+    +-0.3 of 4 and 1), ``energy`` where the plant defines one, and its own ``extra_checks``; a scipy plant
+    (``OdePlant``) the trajectory against its closed form or tight reference, and its own checks. The
+    settings (boxes, check run, tolerances) come from the plant's ``CheckSpec``.
+
+    Parameters
+    ----------
+    plant : Plant
+        A loaded plant (``dynmodels.load``), with any preset or parameters.
+
+    Returns
+    -------
+    list of CheckResult
+        One a check, in the order above: ``plant``, ``check``, ``error``, ``tolerance``, ``passed``, and
+        ``order`` (with ``expected_order``) for the order checks.
+
+    Raises
+    ------
+    LookupError
+        The plant's class has no CheckSpec beside it (``dynmodels.checkspec.spec``).
+    SimulationError
+        A check run that is not the physics (a too-coarse step, say), naming the time and state.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import check
+    >>> results = check.cross_check(dynmodels.load("mass_spring_damper"))
+    >>> [r.check for r in results]
+    ['derivatives', 'trajectory', 'order RK4', 'order EULER', 'energy']
+    >>> all(r.passed for r in results)
+    True
+    """
     extra = list(spec(plant).extra_checks())
     if not isinstance(plant, MujocoPlant):
         return [trajectory(plant)] + extra
@@ -123,6 +158,26 @@ def cross_check(plant) -> list[CheckResult]:
 
 
 def table(results: list[CheckResult]) -> str:
+    """The results as the aligned text table ``dynmodels check`` prints.
+
+    Parameters
+    ----------
+    results : list of CheckResult
+        From ``cross_check``, of one plant or several.
+
+    Returns
+    -------
+    str
+        A header, a rule and one line a result (plant, equation, check, max error, tolerance, order,
+        pass or FAIL).
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import check
+    >>> print(check.table(check.cross_check(dynmodels.load("first_order"))).splitlines()[0])
+    plant        equation  check       max error  tolerance  order  result
+    """
     head = ("plant", "equation", "check", "max error", "tolerance", "order", "result")
     rows = [head]
     for r in results:
@@ -138,6 +193,26 @@ def table(results: list[CheckResult]) -> str:
 
 
 def to_json(results: list[CheckResult]) -> str:
+    """The results as JSON (``dynmodels check --json``): a list of objects with the fields of
+    ``CheckResult``; a number that is not finite (a NaN tolerance) is null.
+
+    Parameters
+    ----------
+    results : list of CheckResult
+        From ``cross_check``.
+
+    Returns
+    -------
+    str
+        The JSON text, indented.
+
+    Examples
+    --------
+    >>> import json, dynmodels
+    >>> from dynmodels import check
+    >>> json.loads(check.to_json(check.cross_check(dynmodels.load("first_order"))))[0]["check"]
+    'trajectory'
+    """
     def clean(v):
         return None if isinstance(v, float) and not math.isfinite(v) else v
     return json.dumps([{k: clean(v) for k, v in asdict(r).items()} for r in results], indent=2)

@@ -89,86 +89,416 @@ class Plant:
 
     @property
     def dt(self) -> float:
-        """The default step of a run (its sample interval; a MuJoCo plant's is its MJCF <option timestep>)."""
+        """The default step of a run, in seconds: its sample interval (a MuJoCo plant's is its MJCF
+        ``<option timestep>``; an OdePlant's ``default_dt``).
+
+        Returns
+        -------
+        float
+            The step, > 0.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").dt
+        0.01
+        """
         return self.default_dt
 
     # --- the book's model -------------------------------------------------------------------------
     @property
     def x0(self) -> np.ndarray:
+        """The default initial state, in the book's order (a new array on every access).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n,), float64.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").x0
+        array([1., 0.])
+        """
         return np.array(self.default_x0, dtype=float)
 
     def f(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The book's right-hand side x_dot = f(t, x, u): x (n,) and u (m,) give (n,); columns x (n, B)
-        and u (m, B) give (n, B), column j bit for bit f of column j alone (a batch of runs)."""
+        """The book's right-hand side x_dot = f(t, x, u), with this plant's parameters.
+
+        Parameters
+        ----------
+        t : float
+            Time in seconds (the book's plants are time-invariant; it is passed for the ODE solvers).
+        x : numpy.ndarray
+            The state in the book's order, shape (n,), or columns (n, B) of B states.
+        u : numpy.ndarray
+            The input, shape (m,) (m = 0: an empty array), or columns (m, B).
+
+        Returns
+        -------
+        numpy.ndarray
+            x_dot, shape (n,), or (n, B) for columns: column j is, bit for bit, f of column j alone.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> p.f(0.0, np.array([0.0, 1.0]), np.zeros(1))
+        array([1., 0.])
+        """
         raise NotImplementedError
 
     def f_truth(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The exact equations of motion of the MuJoCo model where they are richer than the book's f
-        (a truth model beside the book's design model, e.g. the governor); by default the book's f.
-        Takes columns like ``f``."""
+        """The exact equations of motion of the MuJoCo model where they are richer than the book's ``f``
+        (a truth model beside the book's design model: the governor, the vehicle); by default ``f``.
+
+        Parameters
+        ----------
+        t : float
+            Time in seconds.
+        x : numpy.ndarray
+            The state (n,), or columns (n, B).
+        u : numpy.ndarray
+            The input (m,), or columns (m, B).
+
+        Returns
+        -------
+        numpy.ndarray
+            x_dot, shape (n,) or (n, B), as ``f``.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("governor")
+        >>> p.has_truth_model
+        True
+        >>> bool(np.all(np.isfinite(p.f_truth(0.0, p.x0, np.zeros(1)))))
+        True
+        """
         return self.f(t, x, u)
 
     @property
     def has_truth_model(self) -> bool:
+        """Whether the plant defines ``f_truth``, equations richer than the book's ``f``.
+
+        Returns
+        -------
+        bool
+            True for the truth-model plants (the governor, the vehicle).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").has_truth_model, dynmodels.load("vehicle").has_truth_model
+        (False, True)
+        """
         return type(self).f_truth is not Plant.f_truth
 
     @property
     def truth_linear(self) -> bool:
-        """The equations a run integrates (``f_truth``) are affine in (x, u) too: the book's f is
+        """Whether the equations a run integrates (``f_truth``) are affine in (x, u) too: the book's f is
         (``linear``) and is the truth model. Their Jacobian, and with it the step's stability, is then
-        the same at every state (tests/test_stability.py checks it against MuJoCo's Jacobians)."""
+        the same at every state (tests/test_stability.py checks it against MuJoCo's Jacobians).
+
+        Returns
+        -------
+        bool
+            ``linear and not has_truth_model``.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("mass_spring_damper").truth_linear, dynmodels.load("pendulum").truth_linear
+        (True, False)
+        """
         return self.linear and not self.has_truth_model
 
     def rhs(self, model: str = "book"):
-        """The right-hand side of ``model``: "book" (the book's f) or "truth" (``f_truth``)."""
+        """The right-hand side of ``model``.
+
+        Parameters
+        ----------
+        model : {"book", "truth"}, default "book"
+            "book": the book's ``f``; "truth": ``f_truth``, the MuJoCo model's exact equations.
+
+        Returns
+        -------
+        callable
+            ``rhs(t, x, u) -> x_dot``.
+
+        Raises
+        ------
+        InputError
+            ``model`` is neither "book" nor "truth".
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> p.rhs("book")(0.0, np.array([0.0, 1.0]), np.zeros(1))
+        array([1., 0.])
+        """
         if model not in ("book", "truth"):
             raise InputError(f"model must be 'book' or 'truth', got {model!r}")
         return self.f if model == "book" else self.f_truth
 
     def check_state(self, x: np.ndarray) -> None:
-        """Raise InputError for an initial state outside the model's domain (a negative population)."""
+        """Check an initial state against the model's domain; the default accepts every finite state.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The initial state (n,).
+
+        Raises
+        ------
+        InputError
+            ``x`` is outside the domain (a negative population, a negative tank level).
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> dynmodels.load("logistic").check_state(np.array([-1.0]))
+        Traceback (most recent call last):
+        ...
+        dynmodels.errors.InputError: ...
+        """
 
     def check_run(self, t: np.ndarray, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The states x of a finished run (simulate or reference) against what the physics guarantees:
-        a plant that can state a bound raises SimulationError where a run breaks it (the stepper's
-        currents cannot exceed what the voltages drive; the two tanks' levels stay >= 0), and may return
-        x with rounding noise moved back onto the boundary. Default: x as it is."""
+        """The states of a finished run (``simulate`` or ``reference``) against what the physics
+        guarantees. A plant that can state a bound raises where a run breaks it (the stepper's currents
+        cannot exceed what the voltages drive; the two tanks' levels stay >= 0), and may return x with
+        rounding noise moved back onto the boundary. Default: x as it is.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            The sample times (N+1,).
+        x : numpy.ndarray
+            The states (N+1, n).
+        u : numpy.ndarray
+            The held inputs (N, m).
+
+        Returns
+        -------
+        numpy.ndarray
+            The states, (N+1, n).
+
+        Raises
+        ------
+        SimulationError
+            The run breaks the plant's bound, with the time and state where it does.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> run = p.simulate(t_final=0.1)
+        >>> (p.check_run(run.t, run.x, run.u) == run.x).all()
+        np.True_
+        """
         return x
 
     def bytes_per_step(self) -> int:
-        """The memory one step of a run takes (states, held inputs, their copies), for dynmodels.limits."""
+        """The memory one step of a run takes (states, held inputs, their copies), for ``dynmodels.limits``.
+
+        Returns
+        -------
+        int
+            Bytes per step.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("first_order").bytes_per_step()
+        40
+        """
         return 8 * (3 * len(self.states) + 2 * len(self.inputs)) + 16
 
     def energy(self, x: np.ndarray) -> float:
-        """Total energy K + U, for plants where the book gives or implies one."""
+        """Total energy K + U of a state, for plants where the book gives or implies one (the cross-check's
+        energy row).
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The state (n,).
+
+        Returns
+        -------
+        float
+            K + U in joules.
+
+        Raises
+        ------
+        NotImplementedError
+            The plant defines no energy (the populations, the tanks, the vehicle).
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> round(float(dynmodels.load("mass_spring_damper").energy(np.array([0.1, 0.0]))), 6)
+        0.5
+        """
         raise NotImplementedError(f"{self.name} has no energy function")
 
     def grid(self, t_final=None, dt=None) -> np.ndarray:
-        """The sample times 0, dt, ..., t_final of a run (defaults: the plant's t_final and step), as
-        ``simulate`` builds them."""
+        """The sample times 0, dt, ..., t_final of a run, as ``simulate`` builds them (the last step
+        shortened where t_final is not a whole number of steps): an (N, m) input has one row per step.
+
+        Parameters
+        ----------
+        t_final : float, optional
+            The run's length in seconds; None: the plant's ``t_final``.
+        dt : float, optional
+            The step; None: the plant's ``dt``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The N+1 sample times.
+
+        Raises
+        ------
+        InputError
+            ``t_final`` or ``dt`` is not a finite number > 0.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").grid(0.05)
+        array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
+        """
         return time_grid(self.t_final if t_final is None else t_final, self.dt if dt is None else dt)
 
     def figure(self, name: str):
-        """The matplotlib Figure of the book's figure ``name`` (one of ``figures``), for dynmodels.plot."""
+        """The matplotlib Figure of the book's figure ``name``, for ``dynmodels.plot``.
+
+        Parameters
+        ----------
+        name : str
+            One of the plant's ``figures`` (the quarter car's ``"exercise_1_5"``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure, drawn on the Agg canvas.
+
+        Raises
+        ------
+        InputError
+            The plant draws no figure of that name (the message lists its figures).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> fig = dynmodels.load("quarter_car").figure("exercise_1_5")
+        """
         raise InputError(f"{self.name} draws no figure {name!r}; its figures: {', '.join(self.figures) or 'none'}")
 
     # --- runs -------------------------------------------------------------------------------------
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
-        """Integrate the plant (MuJoCo for MuJoCo plants) from x0 over t_final with input u held per step."""
+        """Integrate the plant from ``x0`` over ``t_final`` with the input ``u`` held over each step.
+
+        A MuJoCo plant steps its compiled model (RK4 at the MJCF step unless told otherwise) through
+        ``mujoco.rollout`` in C for an open-loop input, or step by step in Python for a feedback law; an
+        OdePlant integrates the book's ODE with scipy (its ``solver``). Before the first step the step is
+        checked against the integrator's stability limit at (x0, u0) (``stable_step``), and again at 8
+        samples along a nonlinear plant's finished run.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The initial state in the book's order, (n,); None: ``x0``. A (B, n) array is a batch of B runs.
+        t_final : float, optional
+            The run's length in seconds, > 0; None: the plant's ``t_final``. When it is not a whole number
+            of steps the last step is shortened, so the run ends exactly at ``t0 + t_final``.
+        u : None, array_like or callable, optional
+            None (zero), a constant vector (m,), an (N, m) array (one row a step of ``grid``), a (B, N, m)
+            array (a batch: one sequence a run), or a feedback law ``u(t, x) -> (m,)`` of the book state
+            (for a batch, vectorised: ``u(t, X) -> (B, m)``), evaluated once per step.
+        dt : float, optional
+            The step in seconds, > 0; None: ``dt``.
+        t0 : float, default 0.0
+            The start time.
+        integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
+            MuJoCo's integrator (MuJoCo plants only); None: the model's own.
+
+        Returns
+        -------
+        Trajectory
+            ``t`` (N+1,), ``x`` (N+1, n), ``u`` (N, m), with a leading batch axis for a batch (each run
+            bit-identical to its single call); ``x[0]`` is the caller's x0 bit for bit.
+
+        Raises
+        ------
+        InputError
+            A bad x0, t_final, u, dt, t0 or integrator (the message names the field and what was
+            expected), or a run whose arrays would exceed the memory cap (``dynmodels.limits``).
+        SimulationError
+            A step beyond the integrator's stability limit (naming the largest stable step), a state
+            that is not finite, or a bound of ``check_run`` broken, with the time and state.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> traj = p.simulate(x0=[1.0, 0.0], t_final=2.0)
+        >>> traj.x.shape, traj.u.shape
+        ((201, 2), (200, 1))
+        >>> closed = p.simulate(x0=[1.0, 0.0], t_final=2.0, u=lambda t, x: [-20 * x[0] - 5 * x[1]])
+        """
         raise NotImplementedError
 
     def reference(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, model="book") -> Trajectory:
-        """The book's ODE integrated by scipy (DOP853, rtol = atol = 1e-12) on the same held input;
-        ``model="truth"``: the exact equations of the MuJoCo model (``f_truth``) instead.
+        """The book's ODE integrated by scipy (DOP853, rtol = atol = 1e-12, restarted at every input
+        change) on the same held input as ``simulate``.
 
         A linear plant (``linear``) gets the exact solution instead, the zero-order hold
         x_{k+1} = Ad x_k + Bd u_k + cd (``dynmodels.reference.hold``), for the book's model and for
         "truth" where the plant has no other truth model (its f_truth is f).
 
-        A batch (``dynmodels.inputs.is_batch``: x0 (B, n), or u (B, N, m)) returns a batched Trajectory:
-        the B runs stacked into one solve_ivp per stretch of equal inputs, at tolerances scaled so that
-        every run meets rtol = atol = 1e-12 (``dynmodels.reference.integrate_batch``), or the hold on all
-        runs at once."""
+        A batch (x0 (B, n), or u (B, N, m)) returns a batched Trajectory: the B runs stacked into one
+        solve_ivp per stretch of equal inputs, at tolerances scaled so that every run meets
+        rtol = atol = 1e-12 (``dynmodels.reference.integrate_batch``), or the hold on all runs at once.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The initial state (n,) or a batch (B, n); None: ``x0``.
+        t_final : float, optional
+            The run's length in seconds; None: the plant's ``t_final``.
+        u : None, array_like or callable, optional
+            The input, in the forms ``simulate`` takes, held over each step.
+        dt : float, optional
+            The sample interval; None: ``dt``.
+        t0 : float, default 0.0
+            The start time.
+        model : {"book", "truth"}, default "book"
+            "book": the book's ``f``; "truth": the MuJoCo model's exact equations (``f_truth``).
+
+        Returns
+        -------
+        Trajectory
+            On the same grid as ``simulate``'s, so ``traj.x - ref.x`` compares them.
+
+        Raises
+        ------
+        InputError
+            A bad argument, named.
+        SimulationError
+            A state beyond ``state_limit`` or an f that is not finite, a problem too stiff for DOP853
+            (refused up front, naming the mode), or an integration that exceeds its evaluation budget.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> ref = p.reference(x0=[1.0, 0.0], t_final=2.0)
+        >>> bool(np.abs(p.simulate(x0=[1.0, 0.0], t_final=2.0).x - ref.x).max() < 1e-6)
+        True
+        """
         rhs = self.rhs(model)
         batch = is_batch(x0, u)
         if self.linear and (model == "book" or not self.has_truth_model):
@@ -184,10 +514,39 @@ class Plant:
         return x, u
 
     def linearize(self, x, u=None, source: str = "book") -> tuple[np.ndarray, np.ndarray]:
-        """(A, B) of x_dot = f(x, u) at (x, u) by central differences (error ~1e-9 relative).
+        """(A, B) of x_dot = f(x, u) at the operating point (x, u), by central differences (error about
+        1e-9 relative).
 
-        ``source="book"`` differentiates the book's ODE, ``"truth"`` the exact equations of the MuJoCo
-        model (``f_truth``), ``"mujoco"`` the MuJoCo model itself (MuJoCo plants).
+        Parameters
+        ----------
+        x : array_like
+            The state (n,) to linearize at.
+        u : array_like, optional
+            The input (m,); None: zero.
+        source : {"book", "truth", "mujoco"}, default "book"
+            "book" differentiates the book's ODE, "truth" the exact equations of the MuJoCo model
+            (``f_truth``), "mujoco" the MuJoCo model itself (MuJoCo plants).
+
+        Returns
+        -------
+        A : numpy.ndarray
+            (n, n), d f / d x.
+        B : numpy.ndarray
+            (n, m), d f / d u.
+
+        Raises
+        ------
+        InputError
+            A bad x or u, an input for a plant without inputs, an unknown source, or "mujoco" for a plant
+            that is not MuJoCo's.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> A, B = dynmodels.load("pendulum", l=1.0).linearize([0.0, 0.0])
+        >>> A.round(6)
+        array([[ 0.,  1.],
+               [-10.,  0.]])
         """
         x, u = self._operating_point(x, u)
         rhs = {"book": lambda xx, uu: self.f(0.0, xx, uu), "truth": lambda xx, uu: self.f_truth(0.0, xx, uu),
@@ -202,7 +561,38 @@ class Plant:
         raise InputError(f"{self.name} is not a MuJoCo plant; use source='book'")
 
     def ss(self, x, u=None, source: str = "book", outputs=None):
-        """A python-control StateSpace of the linearization; outputs default to the book's outputs."""
+        """A python-control ``StateSpace`` of the linearization at (x, u) (``linearize``), with the
+        plant's state, input and output names.
+
+        Parameters
+        ----------
+        x : array_like
+            The state (n,) to linearize at.
+        u : array_like, optional
+            The input (m,); None: zero.
+        source : {"book", "truth", "mujoco"}, default "book"
+            What is differentiated, as in ``linearize``.
+        outputs : str or sequence of str, optional
+            State names for the output y = C x; None: the book's outputs (``outputs``), else every state.
+
+        Returns
+        -------
+        control.StateSpace
+            (A, B, C, D) with D = 0.
+
+        Raises
+        ------
+        InputError
+            The plant has no inputs (``linearize(x)`` gives its A), an output that is not a state name, or
+            a bad x, u or source.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> sys = dynmodels.load("quarter_car").ss([0, 0, 0, 0])
+        >>> sys.output_labels
+        ['z_s_dot']
+        """
         import control
 
         if not self.inputs:
@@ -221,7 +611,21 @@ class Plant:
                           outputs=list(outputs), name=self.name)
 
     def nlsys(self):
-        """The book's nonlinear model as a python-control ``nlsys`` (full-state output)."""
+        """The book's nonlinear model as a python-control ``nlsys``, with full-state output.
+
+        Returns
+        -------
+        control.NonlinearIOSystem
+            Its update function is ``f``; states, inputs and outputs carry the plant's names.
+
+        Examples
+        --------
+        >>> import control, dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> resp = control.input_output_response(p.nlsys(), [0.0, 0.5, 1.0], 0.0, X0=[1.0, 0.0])
+        >>> resp.states.shape
+        (2, 3)
+        """
         import control
 
         return control.nlsys(lambda t, x, u, params: self.f(t, x, np.atleast_1d(u)), None,
@@ -288,15 +692,64 @@ class MujocoPlant(Plant):
 
         MuJoCo's XML writer prints 6 significant digits, so a model compiled from this text can differ
         from ``model`` by ~1e-6 relative (an inertia m l^2 / 3, say); ``model`` is exact.
+
+        Returns
+        -------
+        str
+            The XML text (``MjSpec.to_xml``).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum", l=1.0).xml.startswith('<mujoco model="pendulum">')
+        True
         """
         return self.spec.to_xml()
 
     @property
     def dt(self) -> float:
+        """The model's step, its MJCF ``<option timestep>`` in seconds (see ``Plant.dt``).
+
+        Returns
+        -------
+        float
+            ``model.opt.timestep``.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("cartpole").dt
+        0.001
+        """
         return float(self.model.opt.timestep)
 
     def model_for(self, dt: float | None = None, integrator: str | None = None):
-        """The compiled model, or a copy of it with another timestep or integrator."""
+        """The compiled model, or a copy of it with another timestep or integrator.
+
+        Parameters
+        ----------
+        dt : float, optional
+            Another timestep; None: the model's.
+        integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
+            Another integrator; None: the model's.
+
+        Returns
+        -------
+        mujoco.MjModel
+            ``model`` itself when both are None, else a copy (``model`` is never changed).
+
+        Raises
+        ------
+        InputError
+            An unknown integrator.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> p.model_for(dt=0.005).opt.timestep, p.model.opt.timestep
+        (0.005, 0.01)
+        """
         if dt is None and integrator is None:
             return self.model
         m = copy.copy(self.model)
@@ -409,15 +862,108 @@ class MujocoPlant(Plant):
         return {}
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
+        """Integrate the plant from ``x0`` over ``t_final`` with the input ``u`` held over each step.
+
+        A MuJoCo plant steps its compiled model (RK4 at the MJCF step unless told otherwise) through
+        ``mujoco.rollout`` in C for an open-loop input, or step by step in Python for a feedback law; an
+        OdePlant integrates the book's ODE with scipy (its ``solver``). Before the first step the step is
+        checked against the integrator's stability limit at (x0, u0) (``stable_step``), and again at 8
+        samples along a nonlinear plant's finished run.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The initial state in the book's order, (n,); None: ``x0``. A (B, n) array is a batch of B runs.
+        t_final : float, optional
+            The run's length in seconds, > 0; None: the plant's ``t_final``. When it is not a whole number
+            of steps the last step is shortened, so the run ends exactly at ``t0 + t_final``.
+        u : None, array_like or callable, optional
+            None (zero), a constant vector (m,), an (N, m) array (one row a step of ``grid``), a (B, N, m)
+            array (a batch: one sequence a run), or a feedback law ``u(t, x) -> (m,)`` of the book state
+            (for a batch, vectorised: ``u(t, X) -> (B, m)``), evaluated once per step.
+        dt : float, optional
+            The step in seconds, > 0; None: ``dt``.
+        t0 : float, default 0.0
+            The start time.
+        integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
+            MuJoCo's integrator (MuJoCo plants only); None: the model's own.
+
+        Returns
+        -------
+        Trajectory
+            ``t`` (N+1,), ``x`` (N+1, n), ``u`` (N, m), with a leading batch axis for a batch (each run
+            bit-identical to its single call); ``x[0]`` is the caller's x0 bit for bit.
+
+        Raises
+        ------
+        InputError
+            A bad x0, t_final, u, dt, t0 or integrator (the message names the field and what was
+            expected), or a run whose arrays would exceed the memory cap (``dynmodels.limits``).
+        SimulationError
+            A step beyond the integrator's stability limit (naming the largest stable step), a state
+            that is not finite, or a bound of ``check_run`` broken, with the time and state.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> p = dynmodels.load("pendulum")
+        >>> traj = p.simulate(x0=[1.0, 0.0], t_final=2.0)
+        >>> traj.x.shape, traj.u.shape
+        ((201, 2), (200, 1))
+        >>> closed = p.simulate(x0=[1.0, 0.0], t_final=2.0, u=lambda t, x: [-20 * x[0] - 5 * x[1]])
+        """
         return sim.simulate(self, x0, t_final, u, dt, t0, integrator)
 
     def bytes_per_step(self) -> int:
+        """The memory one step of a MuJoCo run takes: ``Plant.bytes_per_step`` plus MuJoCo's full-physics
+        state row.
+
+        Returns
+        -------
+        int
+            Bytes per step.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").bytes_per_step() > dynmodels.load("first_order").bytes_per_step()
+        True
+        """
         return super().bytes_per_step() + 8 * mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
 
     def stable_step(self, x0=None, u=None, integrator=None) -> float:
-        """The largest stable step of ``integrator`` (default: the model's) at the book state x0 with the
-        constant input u held, from the linearization there (see dynmodels.stability); inf if none
-        up to 1e6 model steps is unstable. ``simulate`` refuses a longer first step."""
+        """The largest stable step of ``integrator`` at the book state x0 with the constant input u held,
+        from the linearization there in MuJoCo's own coordinates (``dynmodels.stability``): a mode that
+        does not grow physically must not grow numerically. ``simulate`` refuses a longer first step.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The state (n,); None: ``x0``.
+        u : array_like, optional
+            The constant input (m,); None: zero.
+        integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
+            None: the model's own.
+
+        Returns
+        -------
+        float
+            The step in seconds (bisection to 1e-6 relative); inf if no step up to 1e6 model steps is
+            unstable.
+
+        Raises
+        ------
+        InputError
+            A bad x0, u or integrator.
+        SimulationError
+            MuJoCo's derivatives at x0 are not finite.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> round(dynmodels.load("stepper").stable_step(u=[12, 0]), 6)
+        0.002785
+        """
         x0, u0 = self._operating_point(self.x0 if x0 is None else x0, u)
         self.check_state(x0)
         with mjwarn.capture():
@@ -443,22 +989,110 @@ class OdePlant(Plant):
     solver: ClassVar[dict] = {"method": "LSODA", "rtol": 1e-10, "atol": 1e-12}
 
     def coordinates(self, x0: np.ndarray):
-        """None, or (to, back, rhs) for the states x0 (n,), or for columns (n, B) of a batch's x0."""
+        """Other coordinates for the scipy integration of a run from x0 (log x keeps populations
+        positive), or None: the book's.
+
+        Parameters
+        ----------
+        x0 : numpy.ndarray
+            The initial state (n,), or columns (n, B) of a batch's x0.
+
+        Returns
+        -------
+        tuple of callable or None
+            (to, back, rhs): the map to the coordinates, its inverse, and the right-hand side in them.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> dynmodels.load("first_order").coordinates(np.array([1.0])) is None
+        True
+        """
         return None
 
     def exact_step(self, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
-        """The state h seconds after x with u held: the closed form, where one exists. Takes columns
-        x (n, B), u (m, B) like ``f``, each the bits of its single call."""
+        """The state h seconds after x with u held: the closed form, where the plant has one
+        (``has_closed_form``); ``reference`` then steps it.
+
+        Parameters
+        ----------
+        x : numpy.ndarray
+            The state (n,), or columns (n, B).
+        u : numpy.ndarray
+            The held input (m,), or columns (m, B).
+        h : float
+            The step in seconds.
+
+        Returns
+        -------
+        numpy.ndarray
+            The state h later, (n,) or (n, B), each column the bits of its single call.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("first_order")             # x_dot = a x, a = -1
+        >>> p.exact_step(np.array([1.0]), np.zeros(0), 1.0).round(6)
+        array([0.367879])
+        """
         raise NotImplementedError
 
     @property
     def has_closed_form(self) -> bool:
+        """Whether the plant defines ``exact_step``, a closed-form solution.
+
+        Returns
+        -------
+        bool
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("logistic").has_closed_form, dynmodels.load("lotka_volterra").has_closed_form
+        (True, False)
+        """
         return type(self).exact_step is not OdePlant.exact_step
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
-        """The book's ODE integrated by scipy with ``solver`` (the co-simulation); a batch (x0 (B, n) or
-        u (B, N, m)) as one stacked solve_ivp per stretch of equal inputs, at ``solver``'s tolerances for
-        every run (LSODA's error norm is the max over the components: ``dynmodels.reference.integrate_batch``)."""
+        """The book's ODE integrated by scipy with ``solver`` (the co-simulation), in ``coordinates`` where
+        the plant gives them; a batch (x0 (B, n) or u (B, N, m)) as one stacked solve_ivp per stretch of
+        equal inputs, at ``solver``'s tolerances for every run (LSODA's error norm is the max over the
+        components: ``dynmodels.reference.integrate_batch``).
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The initial state (n,) or a batch (B, n); None: ``x0``.
+        t_final : float, optional
+            The run's length in seconds; None: the plant's ``t_final``.
+        u : None, array_like or callable, optional
+            The input, in the forms ``Plant.simulate`` takes.
+        dt : float, optional
+            The sample interval; None: ``default_dt``.
+        t0 : float, default 0.0
+            The start time.
+        integrator : None
+            Must be None: integrators are MuJoCo's.
+
+        Returns
+        -------
+        Trajectory
+            As ``Plant.simulate``'s.
+
+        Raises
+        ------
+        InputError
+            A bad argument, an integrator given, or an x0 outside the domain (``check_state``).
+        SimulationError
+            A state beyond ``state_limit``, an f that is not finite, or the evaluation budget exceeded.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> traj = dynmodels.load("logistic").simulate(t_final=5.0)
+        >>> traj.x.shape
+        (501, 1)
+        """
         if integrator is not None:
             raise InputError(f"{self.name} is integrated by scipy ({self.solver['method']}); integrator "
                              f"applies to MuJoCo plants only")
@@ -468,7 +1102,42 @@ class OdePlant(Plant):
     def reference(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, model="book") -> Trajectory:
         """The closed form where one exists (``exact_step``), else the exact zero-order hold of a linear
         plant, else scipy DOP853 at rtol = atol = 1e-12; ``model="truth"``: DOP853 on f (an independent
-        check of the closed form). A batch as in ``Plant.reference``."""
+        check of the closed form). A batch as in ``Plant.reference``.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The initial state (n,) or a batch (B, n); None: ``x0``.
+        t_final : float, optional
+            The run's length in seconds; None: the plant's ``t_final``.
+        u : None, array_like or callable, optional
+            The input, in the forms ``Plant.simulate`` takes.
+        dt : float, optional
+            The sample interval; None: ``default_dt``.
+        t0 : float, default 0.0
+            The start time.
+        model : {"book", "truth"}, default "book"
+            "truth": DOP853 on f even where a closed form exists.
+
+        Returns
+        -------
+        Trajectory
+            On the same grid as ``simulate``'s.
+
+        Raises
+        ------
+        InputError
+            A bad argument, named.
+        SimulationError
+            A state beyond ``state_limit``, an f that is not finite, or a stiff or over-budget integration.
+
+        Examples
+        --------
+        >>> import numpy as np, dynmodels
+        >>> p = dynmodels.load("logistic")
+        >>> bool(np.abs(p.simulate(t_final=5.0).x - p.reference(t_final=5.0).x).max() < 1e-6)
+        True
+        """
         rhs = self.rhs(model)
         batch = is_batch(x0, u)
         if self.has_closed_form and model == "book":

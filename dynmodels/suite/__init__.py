@@ -2,7 +2,8 @@
 
     >>> from dynmodels import suite
     >>> env = suite.load("cartpole", "swingup", task_kwargs={"random": 0, "preset": "frictionless"})
-    >>> suite.ALL_TASKS   # (("cartpole", "balance"), ...)
+    >>> suite.ALL_TASKS[:2]
+    (('cartpole', 'balance'), ('cartpole', 'swingup'))
 
 One module a plant (a domain), found by existing (``dynmodels/suite/<plant>.py``): a ``Physics`` subclass
 with named accessors, small ``Task`` classes and a tagged ``SUITE`` of task constructors. Every MuJoCo
@@ -58,13 +59,51 @@ TASKS_BY_TAG = {"benchmarking": BENCHMARKING, "easy": EASY, "hard": HARD,
 
 
 def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None, visualize_reward: bool = False):
-    """A dm_control ``control.Environment`` of ``task`` on ``plant`` (``dm_control.suite.load``'s
-    arguments; ``visualize_reward``: the models' self/effector/target materials show the reward).
+    """A dm_control ``control.Environment`` of ``task`` on ``plant``, with ``dm_control.suite.load``'s
+    arguments. The physics is the plant's own compiled MjModel, so a preset and parameters reach it.
 
-    Every argument is checked before the plant is compiled: an unknown plant or task raises
-    UnknownPlantError with the closest names; unknown ``task_kwargs`` or ``environment_kwargs`` keys, a
-    ``time_limit`` that is not a finite number > 0 and a ``random`` that is not None, an integer seed, a
-    numpy RandomState or Generator raise InputError listing what is valid.
+    Every argument is checked before the plant is compiled.
+
+    Parameters
+    ----------
+    plant : str
+        A domain: a MuJoCo plant's name (``TASKS_BY_DOMAIN`` lists them).
+    task : str
+        One of the domain's tasks (``"balance"``, ``"swingup"``, ...).
+    task_kwargs : dict, optional
+        ``preset`` and ``params`` (as for ``dynmodels.load``), ``random`` (None, an integer seed in
+        [0, 2**32 - 1], a numpy RandomState or Generator) and ``time_limit`` (seconds > 0).
+    environment_kwargs : dict, optional
+        Keyword arguments of dm_control's ``control.Environment`` (``base.ENVIRONMENT_KWARGS``:
+        ``control_timestep``, ``n_sub_steps``, ``flat_observation``, ...).
+    visualize_reward : bool, default False
+        Colour the models' self/effector/target materials by the reward.
+
+    Returns
+    -------
+    dm_control.rl.control.Environment
+        Actions normalised to [-1, 1]; rewards in [0, 1].
+
+    Raises
+    ------
+    UnknownPlantError
+        An unknown plant or task, with the closest names (a scipy plant: it has no domain).
+    InputError
+        Unknown ``task_kwargs`` or ``environment_kwargs`` keys (listing the valid ones), a
+        ``time_limit`` that is not a finite number > 0, a ``random`` of another kind, or a
+        ``visualize_reward`` that is not a bool.
+    ParameterError
+        A bad preset or parameter in ``task_kwargs``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dynmodels import suite
+    >>> env = suite.load("cartpole", "swingup", task_kwargs={"random": 0, "preset": "frictionless"})
+    >>> time_step = env.reset()
+    >>> time_step = env.step(np.zeros(env.action_spec().shape))
+    >>> 0.0 <= time_step.reward <= 1.0
+    True
     """
     if not isinstance(plant, str) or plant not in DOMAINS:
         hint = ""

@@ -42,8 +42,35 @@ def _choices(name: str, valid) -> str:
 
 
 def check_seconds(value, field: str, label: str, unlimited: bool = False) -> float:
-    """A finite number of seconds > 0 (not a bool), or InputError naming ``field`` and the task;
-    ``unlimited``: inf is taken too (dm_control's time_limit default, no limit)."""
+    """A number of seconds, checked: finite and > 0 (not a bool).
+
+    Parameters
+    ----------
+    value : float
+        The number to check.
+    field : str
+        Its name in a message (``"time_limit"``).
+    label : str
+        The task in a message (``"cartpole balance"``).
+    unlimited : bool, default False
+        Take inf too (dm_control's ``time_limit`` default: no limit).
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    InputError
+        Not a number, NaN, <= 0, or inf where not ``unlimited``, naming ``field`` and the task.
+
+    Examples
+    --------
+    >>> from dynmodels.suite import base
+    >>> base.check_seconds(5, "time_limit", "cartpole balance")
+    5.0
+    """
     what = "a number of seconds > 0 (inf: no limit)" if unlimited else "a finite number of seconds > 0"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise InputError(f"{label}: {field} must be {what}, got {value!r}")
@@ -56,8 +83,34 @@ def check_seconds(value, field: str, label: str, unlimited: bool = False) -> flo
 def check_random(random, label: str):
     """``random`` as dm_control's Task takes it: None (a fresh seed), an integer seed in [0, 2**32 - 1] or
     a numpy RandomState (used as it is); a numpy Generator is also taken, and drives a RandomState on its
-    own bit generator (so the task draws from, and advances, the caller's stream). Floats, strings, bools
-    and anything else raise InputError."""
+    own bit generator (so the task draws from, and advances, the caller's stream).
+
+    Parameters
+    ----------
+    random : None, int, numpy.random.RandomState or numpy.random.Generator
+        What to check.
+    label : str
+        The task in a message.
+
+    Returns
+    -------
+    None, int or numpy.random.RandomState
+        What dm_control's Task takes.
+
+    Raises
+    ------
+    InputError
+        A float, a string, a bool, a seed out of range or anything else.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dynmodels.suite import base
+    >>> base.check_random(7, "cartpole balance")
+    7
+    >>> type(base.check_random(np.random.default_rng(0), "cartpole balance")).__name__
+    'RandomState'
+    """
     if random is None or isinstance(random, np.random.RandomState):
         return random
     if isinstance(random, np.random.Generator):
@@ -71,8 +124,33 @@ def check_random(random, label: str):
 
 
 def check_environment_kwargs(environment_kwargs, label: str) -> dict:
-    """The keyword arguments of control.Environment, checked: known keys only, time_limit and
-    control_timestep finite > 0, n_sub_steps a whole number >= 1, flat_observation and legacy_step bools."""
+    """The keyword arguments of dm_control's ``control.Environment``, checked: known keys only
+    (``ENVIRONMENT_KWARGS``), ``time_limit`` and ``control_timestep`` finite > 0, ``n_sub_steps`` a whole
+    number >= 1, ``flat_observation`` and ``legacy_step`` bools.
+
+    Parameters
+    ----------
+    environment_kwargs : dict or None
+        What to check.
+    label : str
+        The task in a message.
+
+    Returns
+    -------
+    dict
+        A new dict of the arguments (empty for None).
+
+    Raises
+    ------
+    InputError
+        Not a mapping, an unknown key (with the valid ones), or a bad value, named.
+
+    Examples
+    --------
+    >>> from dynmodels.suite import base
+    >>> base.check_environment_kwargs({"flat_observation": True}, "cartpole balance")
+    {'flat_observation': True}
+    """
     if environment_kwargs is None:
         return {}
     if not isinstance(environment_kwargs, Mapping):
@@ -101,12 +179,57 @@ def check_environment_kwargs(environment_kwargs, label: str) -> dict:
 
 
 def task_parameters(constructor) -> tuple[str, ...]:
-    """The task_kwargs a task constructor takes (its parameters but environment_kwargs)."""
+    """The ``task_kwargs`` a task constructor takes: its parameters but ``environment_kwargs``.
+
+    Parameters
+    ----------
+    constructor : callable
+        A task constructor of a domain's ``SUITE``.
+
+    Returns
+    -------
+    tuple of str
+        The parameter names, in order.
+
+    Examples
+    --------
+    >>> from dynmodels import suite
+    >>> from dynmodels.suite import base
+    >>> base.task_parameters(suite.DOMAINS["cartpole"].SUITE["balance"])
+    ('time_limit', 'random', 'preset', 'params')
+    """
     return tuple(n for n in inspect.signature(constructor).parameters if n != "environment_kwargs")
 
 
 def check_task_kwargs(constructor, task_kwargs, label: str) -> dict:
-    """``task_kwargs`` as a dict whose keys the constructor takes, or InputError listing the valid keys."""
+    """``task_kwargs`` as a dict whose keys the constructor takes.
+
+    Parameters
+    ----------
+    constructor : callable
+        A task constructor of a domain's ``SUITE``.
+    task_kwargs : dict or None
+        What to check.
+    label : str
+        The task in a message.
+
+    Returns
+    -------
+    dict
+        A new dict of the arguments (empty for None).
+
+    Raises
+    ------
+    InputError
+        Not a mapping, or a key the constructor does not take (listing the valid keys).
+
+    Examples
+    --------
+    >>> from dynmodels import suite
+    >>> from dynmodels.suite import base
+    >>> base.check_task_kwargs(suite.DOMAINS["cartpole"].SUITE["balance"], {"random": 0}, "cartpole balance")
+    {'random': 0}
+    """
     if task_kwargs is None:
         return {}
     valid = task_parameters(constructor)
@@ -133,7 +256,32 @@ def _check_plant_arguments(domain: str, label: str, preset, params) -> None:
 def checked_task(constructor):
     """Decorate a domain's task constructor (below ``SUITE.add``): its arguments are checked before the
     plant is loaded (unknown keywords listing the valid ones, time_limit, random, preset, params and
-    environment_kwargs), and the Task's messages name the domain and task ("cartpole balance")."""
+    environment_kwargs), and the Task's messages name the domain and task ("cartpole balance").
+
+    Parameters
+    ----------
+    constructor : callable
+        ``constructor(time_limit=..., random=None, preset=None, params=None, environment_kwargs=None)``
+        returning a ``control.Environment``, in a module ``dynmodels/suite/<plant>.py``.
+
+    Returns
+    -------
+    callable
+        The checked constructor, with the same signature and a ``label`` attribute.
+
+    Raises
+    ------
+    InputError
+        (when the returned constructor is called) Bad task or environment arguments, named.
+    ParameterError
+        (likewise) A preset that is not a string or params that are not a dict of names.
+
+    Examples
+    --------
+    >>> from dynmodels import suite
+    >>> suite.DOMAINS["cartpole"].SUITE["balance"].label
+    'cartpole balance'
+    """
     domain = constructor.__module__.rsplit(".", 1)[-1]
     label = f"{domain} {constructor.__name__}"
     signature = inspect.signature(constructor)
@@ -173,16 +321,66 @@ class Physics(mujoco.Physics):
 
     @classmethod
     def from_plant(cls, plant):
+        """The Physics of a copy of ``plant``'s compiled model (the plant is not changed).
+
+        Parameters
+        ----------
+        plant : MujocoPlant
+            A loaded MuJoCo plant, with its preset and parameters.
+
+        Returns
+        -------
+        Physics
+            With ``physics.plant`` the plant.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> from dynmodels.suite import base
+        >>> physics = base.Physics.from_plant(dynmodels.load("pendulum"))
+        >>> physics.plant.name
+        'pendulum'
+        """
         physics = cls.from_model(wrapper.MjModel(copy.copy(plant.model)))  # a copy: the plant stays as it is
         physics.plant = plant
         return physics
 
     def book_state(self) -> np.ndarray:
-        """The plant's state in the book's order (dynmodels.Plant.states)."""
+        """The plant's state in the book's order (``Plant.states``), through the plant's own map.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n,).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> from dynmodels.suite import base
+        >>> physics = base.Physics.from_plant(dynmodels.load("pendulum"))
+        >>> physics.set_book_state([0.5, 0.0])
+        >>> physics.book_state()
+        array([0.5, 0. ])
+        """
         d = self.data
         return self.plant.from_mujoco(d.qpos.copy(), d.qvel.copy(), d.act.copy())
 
     def set_book_state(self, x) -> None:
+        """Set MuJoCo's (qpos, qvel, act) to the book state ``x`` (inside ``reset_context``: the derived
+        quantities are recomputed).
+
+        Parameters
+        ----------
+        x : array_like
+            The state (n,) in the book's order.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> from dynmodels.suite import base
+        >>> physics = base.Physics.from_plant(dynmodels.load("pendulum"))
+        >>> physics.set_book_state([0.5, 0.0])
+        """
         qpos, qvel, act = self.plant.to_mujoco(np.asarray(x, dtype=float))
         with self.reset_context():
             self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
@@ -210,12 +408,40 @@ class Task(base.Task):
         super().__init__(random=check_random(random, self.label))
 
     def action_spec(self, physics):
+        """The normalised action's spec: a BoundedArray in [-1, 1], one entry per driven input.
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics (unused: the spec is the task's).
+
+        Returns
+        -------
+        dm_env.specs.BoundedArray
+            Shape (len(actions),), named by the driven inputs.
+        """
         n = len(self.actions)
         return specs.BoundedArray((n,), float, -np.ones(n), np.ones(n), name=",".join(self.actions))
 
     def checked_action(self, action) -> np.ndarray:
-        """The action as a float array of the action spec's shape, all finite, or InputError (entries
-        beyond [-1, 1] are clipped by before_step, as dm_control's actuators clip ctrlrange)."""
+        """The action as a float array of the action spec's shape, all finite (entries beyond [-1, 1] are
+        clipped by ``before_step``, as dm_control's actuators clip ctrlrange).
+
+        Parameters
+        ----------
+        action : array_like
+            The agent's action.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (len(actions),), float64.
+
+        Raises
+        ------
+        InputError
+            Not numbers, the wrong shape, or an entry that is not finite (naming the input).
+        """
         shape = (len(self.actions),)
         spec = f"the action spec {','.join(self.actions)!r} of shape {shape}"
         try:
@@ -232,7 +458,30 @@ class Task(base.Task):
         return a
 
     def physical(self, action) -> np.ndarray:
-        """The physical inputs of a normalised action: clipped to [-1, 1], times ``scale``."""
+        """The physical inputs of a normalised action: clipped to [-1, 1], times ``scale``.
+
+        Parameters
+        ----------
+        action : array_like
+            The normalised action.
+
+        Returns
+        -------
+        numpy.ndarray
+            The driven inputs in physical units (N, V, rad, ...).
+
+        Raises
+        ------
+        InputError
+            A bad action (``checked_action``).
+
+        Examples
+        --------
+        >>> from dynmodels import suite
+        >>> env = suite.load("cartpole", "balance", task_kwargs={"random": 0})
+        >>> env.task.physical([0.5])                  # 20 N at +1
+        array([10.])
+        """
         return np.clip(self.checked_action(action), -1.0, 1.0) * np.asarray(self.scale, dtype=float)
 
     def before_step(self, action, physics):
@@ -240,7 +489,15 @@ class Task(base.Task):
 
     def set_inputs(self, physics, values) -> None:
         """Set the plant's inputs: the driven ones to ``values`` (physical units), the others to
-        ``exogenous``."""
+        ``exogenous``.
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+        values : array_like
+            One value per driven input (``actions``), in physical units.
+        """
         u = self.exogenous(physics)
         inputs = physics.plant.inputs
         for name, value in zip(self.actions, values):
@@ -248,6 +505,18 @@ class Task(base.Task):
         physics.set_control(u)
 
     def exogenous(self, physics) -> np.ndarray:
+        """The inputs the agent does not drive (a disturbance: the quarter car's road); default zero.
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+
+        Returns
+        -------
+        numpy.ndarray
+            Every plant input (m,); the driven ones are then overwritten by ``set_inputs``.
+        """
         return np.zeros(len(physics.plant.inputs))
 
     def initialize_episode(self, physics):
@@ -255,17 +524,83 @@ class Task(base.Task):
         super().initialize_episode(physics)
 
     def initial_state(self, physics) -> np.ndarray:
+        """The book state an episode starts from, drawn with ``self.random`` (each task writes it).
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+
+        Returns
+        -------
+        numpy.ndarray
+            The state (n,).
+        """
         raise NotImplementedError
 
     @staticmethod
     def observation(**items):
+        """An observation dict: each item a new float64 array of at least one dimension, in order.
+
+        Parameters
+        ----------
+        **items : array_like
+            The observation's entries by name.
+
+        Returns
+        -------
+        collections.OrderedDict
+            Name -> numpy.ndarray.
+
+        Examples
+        --------
+        >>> from dynmodels.suite import base
+        >>> dict(base.Task.observation(position=0.5, velocity=[1, 2]))
+        {'position': array([0.5]), 'velocity': array([1., 2.])}
+        """
         return collections.OrderedDict((k, np.atleast_1d(np.asarray(v, dtype=float)).copy())
                                        for k, v in items.items())
 
 
 def environment(plant, physics_class, task, time_limit, control_timestep, environment_kwargs=None):
-    """A control.Environment of ``plant`` with ``task``: ``time_limit`` and ``control_timestep`` are the
-    task's defaults, which environment_kwargs may replace (n_sub_steps replaces control_timestep)."""
+    """A ``control.Environment`` of ``plant`` with ``task`` (a domain's constructors end with it).
+
+    Parameters
+    ----------
+    plant : MujocoPlant
+        The loaded plant.
+    physics_class : type
+        The domain's ``Physics`` subclass.
+    task : Task
+        The task.
+    time_limit : float
+        The task's default episode length in seconds (inf: none).
+    control_timestep : float
+        The task's default control step, a whole multiple of the plant's step.
+    environment_kwargs : dict, optional
+        ``control.Environment``'s arguments, replacing the defaults (``n_sub_steps`` replaces
+        ``control_timestep``).
+
+    Returns
+    -------
+    dm_control.rl.control.Environment
+
+    Raises
+    ------
+    InputError
+        Bad environment arguments, or a control step that is not a whole multiple >= 1 of the plant's
+        step.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import suite
+    >>> from dynmodels.suite import base
+    >>> env = suite.load("pendulum", "swingup", task_kwargs={"random": 0})
+    >>> env2 = base.environment(dynmodels.load("pendulum"), type(env.physics), env.task, 5.0, 0.01)
+    >>> env2.control_timestep()
+    0.01
+    """
     label = getattr(task, "label", None) or plant.name
     kwargs = check_environment_kwargs(environment_kwargs, label)
     kwargs.setdefault("time_limit", check_seconds(time_limit, "time_limit", label, unlimited=True))
@@ -295,6 +630,18 @@ class SetPoint(Task):
         self.target = 0.5 * sum(self.target_range)  # until the first episode draws one
 
     def measure(self, physics) -> float:
+        """The coordinate the task brings to its target (each set-point task writes it).
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+
+        Returns
+        -------
+        float
+            The measured value, in the target's units.
+        """
         raise NotImplementedError
 
     def initialize_episode(self, physics):
