@@ -144,7 +144,9 @@ def test_every_page_loads_and_every_link_video_and_image_works(site):
                     else log.append(f"request off the site: {req.url}"))
             for name in pages:
                 log.clear()
-                page.goto(base + name, wait_until="load")
+                # networkidle: what the page loads after "load" (the search worker and its index) is in too,
+                # not aborted by going on to the next page
+                page.goto(base + name, wait_until="networkidle")
                 page.wait_for_function(LOADED, timeout=30_000)
                 page.wait_for_function(IMAGES, timeout=30_000)
                 seen[name] = page.evaluate(PAGE)
