@@ -94,7 +94,7 @@ nav:
       - reliability.md
       - errors.md
   - Performance: performance.md
-  - Tutorials: []  # docs/hooks.py: tutorials/index.md and every tutorials/*.ipynb, in name order
+  - Tutorials: []  # docs/hooks.py: tutorials/index.md, then every tutorials/*.ipynb in the order it links them
   - CLI reference: cli.md
   - API reference: api.md
   - Contributing: contributing.md

@@ -1,8 +1,9 @@
 """MkDocs hooks of the site (mkdocs.yml ``hooks``).
 
 - ``on_config``: the nav's generated parts: a page a registered plant under Plants (docs/gen_pages.py
-  writes them), and under Tutorials docs/tutorials/index.md and every docs/tutorials/*.ipynb in name
-  order, so a new plant or notebook joins the nav without an edit here.
+  writes them), and under Tutorials docs/tutorials/index.md and every docs/tutorials/*.ipynb, in the
+  order the index page links them (any it does not, after them by name), so a new plant or notebook
+  joins the nav without an edit here.
 - ``on_post_page``: the notebook pages of mkdocs-jupyter carry nbconvert's script tags for MathJax and
   Mermaid from a CDN (cdnjs, jsdelivr); the site must work offline, opened from a folder, so every
   script loaded from another host is removed (tests/test_site.py asserts that no page loads anything
@@ -34,8 +35,13 @@ def on_config(config):
     plants["Plants"] = [entry for entry in plants["Plants"] if entry == "plants/index.md"] + [
         {name: f"plants/{name}.md"} for name in dynmodels.names()]
     tutorials = _section(nav, "Tutorials")
-    pages = [f"tutorials/{p.name}" for p in sorted((DOCS / "tutorials").glob("*.ipynb"))]
-    if (DOCS / "tutorials" / "index.md").exists():
+    notebooks = sorted(p.name for p in (DOCS / "tutorials").glob("*.ipynb"))
+    index = DOCS / "tutorials" / "index.md"
+    listed = re.findall(r"\]\(([^)#]+\.ipynb)\)", index.read_text()) if index.exists() else []
+    # in the order the index page lists them, then any it does not list, by name
+    order = [n for n in dict.fromkeys(listed) if n in notebooks] + [n for n in notebooks if n not in listed]
+    pages = [f"tutorials/{n}" for n in order]
+    if index.exists():
         pages.insert(0, "tutorials/index.md")
     if pages:
         tutorials["Tutorials"] = pages
