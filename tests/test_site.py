@@ -91,7 +91,10 @@ def test_the_generated_pages_are_the_registry_and_the_cli(site):
 def test_contributing_and_changelog_are_included_whole(site):
     folder, _ = site
     for page, source in (("contributing.html", "CONTRIBUTING.md"), ("changelog.html", "CHANGELOG.md")):
-        text = (ROOT / source).read_text()  # required: a missing file fails the build (snippets check_paths)
+        # required: the page includes it whole (pymdownx.snippets with check_paths: a missing file fails the
+        # build; docs/gen_pages.py tolerates a missing CHANGELOG.md only until it is first written)
+        assert (ROOT / source).is_file(), f"{source} does not exist: {page} includes it"
+        text = (ROOT / source).read_text()
         title = text.splitlines()[0].lstrip("# ").strip()
         assert title in (folder / page).read_text(), f"{page} does not include {source} (its title {title!r})"
 
