@@ -56,7 +56,7 @@ def probe(backend: str) -> str | None:
 def check_video_args(fps, size, seconds=None, names=("fps", "size", "seconds")):
     """Checked (fps, width, height); ``seconds`` (None: the plant's) a finite number > 0. The one check
     of a video's fps and size, for renders, animated plots and the CLI (``names``: what the messages
-    call them, e.g. --fps, --size, --seconds)."""
+    call them, e.g. --fps, --size, --t-final)."""
     rate, pixels, length = names
     try:
         fps = float(fps)
@@ -146,7 +146,7 @@ def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size"), sp
     memory until the file is written; a slowed video has 1/speed times more) or the run's steps (a
     float64 of time and of each input a step) would exceed the cap of ``dynmodels.limits``, giving their
     number and the memory they would take. ``names``: what the message calls seconds, fps and size (the
-    CLI: --seconds, --fps, --size); ``speed_name``: the speed (--speed)."""
+    CLI: --t-final, --fps, --size); ``speed_name``: the speed (--speed)."""
     width, height = size
     length, rate, pixels = names
     faster = f", or raise {speed_name}" if speed < 1 else ""
@@ -500,8 +500,7 @@ def write(path, images, fps, *, field: str = "output file") -> Path:
     >>> out.suffix
     '.mp4'
     """
-    import imageio_ffmpeg
-    import mediapy
+    import mediapy  # its ffmpeg: the user's choice, else imageio-ffmpeg's (set when dynmodels was imported)
 
     shape = np.shape(images[0]) if len(images) else (0, 0)
     suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
@@ -509,7 +508,6 @@ def write(path, images, fps, *, field: str = "output file") -> Path:
     if not len(images):
         raise InputError("images must hold at least one frame, got none")
     check_even(shape[1], shape[0], suffix, "frames of")
-    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
     codec = {"codec": "gif"} if suffix == ".gif" else {"codec": "h264", "encoded_format": "yuv420p"}
     with atomic_path(path, field) as tmp:
         mediapy.write_video(tmp, images, fps=fps, **codec)

@@ -132,7 +132,7 @@ def test_cli_read_only_and_full(tmpfs, capsys):
     fill(small)
     for argv in (["simulate", "pendulum", "--t-final", "1", "--out", str(ro / "run.csv")],
                  ["simulate", "pendulum", "--t-final", "1", "--out", str(small / "run.csv")],
-                 ["render", "pendulum", "--seconds", "0.5", "--size", "64x48", "-o", str(ro / "v.mp4")],
+                 ["render", "pendulum", "--t-final", "0.5", "--size", "64x48", "-o", str(ro / "v.mp4")],
                  ["plot", "pendulum", "-o", str(small / "p.png")],
                  ["tour", "--out", str(ro / "gallery")]):
         assert cli.main(argv) == 2, argv

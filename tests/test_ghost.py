@@ -127,7 +127,7 @@ def test_a_ghost_of_a_scipy_plant_is_refused_before_any_work():
 
 def test_render_ghost_from_the_command_line(tmp_path, capsys):
     out = tmp_path / "g.mp4"
-    assert cli.main(["render", "pendulum", "--ghost", "--seconds", "0.3", "--fps", "10", "--size", "160x120",
+    assert cli.main(["render", "pendulum", "--ghost", "--t-final", "0.3", "--fps", "10", "--size", "160x120",
                      "-o", str(out)]) == 0
     assert out.stat().st_size > 0 and "wrote" in capsys.readouterr().out
 

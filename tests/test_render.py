@@ -79,7 +79,7 @@ def test_failed_write_leaves_nothing(tmp_path, monkeypatch):
 
 def test_cli_render(tmp_path, capsys):
     out = tmp_path / "gov.mp4"
-    assert cli.main(["render", "governor", "--seconds", "1", "--fps", "10", "--size", "160x120",
+    assert cli.main(["render", "governor", "--t-final", "1", "--fps", "10", "--size", "160x120",
                      "--camera", "close", "-o", str(out)]) == 0
     assert out.stat().st_size > 1000
     assert cli.main(["render", "governor", "--size", "big", "-o", str(tmp_path / "x.mp4")]) == 2
@@ -95,7 +95,7 @@ def test_cli_falls_back_to_osmesa_or_names_both(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("MUJOCO_GL", "egl")
     monkeypatch.delenv("DYNMODELS_GL_FALLBACK", raising=False)
     out = tmp_path / "p.mp4"
-    status = cli.main(["render", "pendulum", "--seconds", "0.2", "--fps", "5", "--size", "64x48", "-o", str(out)])
+    status = cli.main(["render", "pendulum", "--t-final", "0.2", "--fps", "5", "--size", "64x48", "-o", str(out)])
     if render.probe("osmesa") is None:
         assert status == 0 and out.is_file()  # OSMesa rendered it
     else:
@@ -106,11 +106,11 @@ def test_cli_falls_back_to_osmesa_or_names_both(tmp_path, capsys, monkeypatch):
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf", "1e400"])
 def test_cli_seconds_must_be_positive_and_finite(tmp_path, capsys, value):
-    """--seconds 0 used to render the 10 s default silently; now it is refused, and the message says
-    --seconds (never t_final)."""
-    assert cli.main(["render", "pendulum", "--seconds", value, "-o", str(tmp_path / "p.mp4")]) == 2
+    """--t-final 0 used to render the 10 s default silently; now it is refused, and the message names
+    the flag (never the Python argument t_final)."""
+    assert cli.main(["render", "pendulum", "--t-final", value, "-o", str(tmp_path / "p.mp4")]) == 2
     err = capsys.readouterr().err
-    assert err == f"dynmodels render: error: --seconds must be a finite number > 0, got '{value}'\n"
+    assert err == f"dynmodels render: error: --t-final must be a finite number > 0, got '{value}'\n"
     assert os.listdir(tmp_path) == []
 
 
@@ -124,11 +124,11 @@ def test_a_huge_render_fails_at_once_with_its_frames_and_memory(tmp_path, capsys
     import time
 
     t0 = time.perf_counter()
-    assert cli.main(["render", "pendulum", "--seconds", "1e6", "-o", str(tmp_path / "a.mp4")]) == 2
+    assert cli.main(["render", "pendulum", "--t-final", "1e6", "-o", str(tmp_path / "a.mp4")]) == 2
     err = capsys.readouterr().err
     assert time.perf_counter() - t0 < 10  # no run, no frames: at once
     assert "3e+07 frames" in err and "GB of memory" in err and "DYNMODELS_MAX_RUN_BYTES" in err
-    assert "shorten --seconds" in err and "t_final" not in err and err.count("\n") == 1
+    assert "shorten --t-final" in err and "t_final" not in err and err.count("\n") == 1
     with pytest.raises(dynmodels.InputError, match=r"3e\+07 frames .* shorten seconds"):
         render.frames(dynmodels.load("pendulum"), seconds=1e6)
     with pytest.raises(dynmodels.InputError, match=r"frames .* shorten seconds"):
@@ -170,14 +170,14 @@ def _stream(path):
 
 
 def test_odd_sizes_mp4_refused_gif_written(tmp_path, capsys):
-    assert cli.main(["render", "pendulum", "--seconds", "0.2", "--fps", "5", "--size", "161x121",
+    assert cli.main(["render", "pendulum", "--t-final", "0.2", "--fps", "5", "--size", "161x121",
                      "-o", str(tmp_path / "odd.mp4")]) == 2
     err = capsys.readouterr().err
     assert "--size 161x121: an MP4 (H.264 in yuv420p" in err and "even" in err and "162x122" in err
     with pytest.raises(dynmodels.InputError, match="even width and height"):
         render.write(tmp_path / "odd.mp4", [np.zeros((121, 161, 3), np.uint8)] * 2, 5)
     assert os.listdir(tmp_path) == []
-    assert cli.main(["render", "pendulum", "--seconds", "0.2", "--fps", "5", "--size", "161x121",
+    assert cli.main(["render", "pendulum", "--t-final", "0.2", "--fps", "5", "--size", "161x121",
                      "-o", str(tmp_path / "odd.gif")]) == 0
     assert "161x121" in _stream(tmp_path / "odd.gif")
 
@@ -285,11 +285,11 @@ def test_cli_render_in_slow_motion(tmp_path, capsys):
     import mediapy
 
     out = tmp_path / "slow.mp4"
-    assert cli.main(["render", "pendulum", "--seconds", "0.5", "--fps", "10", "--size", "64x48", "--speed",
+    assert cli.main(["render", "pendulum", "--t-final", "0.5", "--fps", "10", "--size", "64x48", "--speed",
                      "0.25", "-o", str(out)]) == 0
     assert "21 frames at 10 fps (slow motion x1/4)" in capsys.readouterr().out  # round(0.5 / 0.25 * 10) + 1
     assert len(mediapy.read_video(out)) == 21
-    assert cli.main(["render", "stepper", "--seconds", "0.05", "--fps", "10", "--size", "64x48",
+    assert cli.main(["render", "stepper", "--t-final", "0.05", "--fps", "10", "--size", "64x48",
                      "-o", str(tmp_path / "st.mp4")]) == 0
     assert "6 frames at 10 fps (slow motion x1/10)" in capsys.readouterr().out  # the stepper's own speed
 
