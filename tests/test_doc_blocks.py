@@ -56,7 +56,7 @@ def test_every_python_block_runs(page, tmp_path):
         if why is None:
             parts.append(f"exec(compile({code!r}, {f'{page.name}:{line}'!r}, 'exec'), ns)\n")
     if not parts:
-        pytest.fail(f"{page.relative_to(ROOT)}: every Python block is marked no-run; nothing a reader can paste is tested")
+        pytest.fail(f"{page.relative_to(ROOT)}: every Python block is marked no-run: nothing on it is tested")
     script = "ns = {'__name__': '__main__'}\n" + "".join(parts)
     done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, f"{page.relative_to(ROOT)}: a block failed\n{done.stderr[-4000:]}"
