@@ -129,16 +129,6 @@ def overview() -> str:
     return "\n".join(rows)
 
 
-def optional(module, name: str, page: str) -> str:
-    """``module.name()``, or, where another part of the project has not added it yet, a note saying so
-    (the build still succeeds; tests/test_site.py asserts that the function exists)."""
-    function = getattr(module, name, None)
-    if function is None:
-        return (f'!!! note "Not generated yet"\n    `{module.__name__}.{name}()` does not exist yet; this {page} '
-                f"is generated from it once it does.")
-    return function()
-
-
 def main() -> None:
     from dynmodels import cli
 
@@ -146,18 +136,12 @@ def main() -> None:
     for file in sorted(RENDERS.iterdir()):
         if file.suffix in (".mp4", ".png", ".html"):
             copy(file, f"renders/{file.name}")
-    # CONTRIBUTING.md and CHANGELOG.md are included whole by docs/contributing.md and docs/changelog.md
-    # (pymdownx.snippets, check_paths: a missing file fails the build). Until CHANGELOG.md is written the
-    # page says so instead (TEMPORARY: remove this once it exists).
-    if not (ROOT / "CHANGELOG.md").exists():
-        with mkdocs_gen_files.open("changelog.md", "w") as fh:
-            fh.write('# Changelog\n\n!!! note "Not written yet"\n    CHANGELOG.md does not exist yet.\n')
 
     for name in dynmodels.names():
         with mkdocs_gen_files.open(f"plants/{name}.md", "w") as fh:
             fh.write(plant_page(name))
     fill("plants/index.md", {"plants-table": overview()})
-    fill("conventions.md", {"conventions-table": optional(docs, "conventions_markdown", "table")})
+    fill("conventions.md", {"conventions-table": docs.conventions_markdown()})
     with mkdocs_gen_files.open("cli.md", "w") as fh:  # the whole page, its title included
         fh.write(cli.reference_markdown())
 

@@ -83,9 +83,8 @@ def test_the_generated_pages_are_the_registry_and_the_cli(site):
     for heading in re.findall(r"^## (.+)$", cli.reference_markdown(), re.MULTILINE):
         assert heading in cli_page, f"cli.html lacks the CLI reference's section {heading!r}"
     conventions = (folder / "conventions.html").read_text()
-    assert "Not generated yet" not in conventions, (
-        "conventions.html has no conventions table: dynmodels.docs.conventions_markdown() does not exist yet")
-    assert "<table>" in conventions, "conventions.html has no table"
+    rows = [line for line in docs.conventions_markdown().splitlines() if line.startswith("| `")]
+    assert rows and conventions.count("<tr>") >= len(rows), "conventions.html lacks the conventions table's rows"
 
 
 def test_contributing_and_changelog_are_included_whole(site):
