@@ -138,3 +138,19 @@ def test_readme_table_states_inputs_presets_and_sources(name):
         f"{name}: the defaults cell should say 'book:' iff a value is the book's"
     assert (re.search(r"\bchosen\b", defaults) is not None) == (False in sources), \
         f"{name}: the defaults cell should say 'chosen' iff a value is not the book's"
+
+
+def test_the_front_pages_link_only_to_files_that_exist():
+    """README.md and CONTRIBUTING.md are read on the repository's web page: every relative link and image
+    there must be a file of the checkout (the site's own links are tests/test_site.py's)."""
+    for page in ("README.md", "CONTRIBUTING.md", "CHANGELOG.md"):
+        text = (ROOT / page).read_text()
+        targets = re.findall(r"\]\(([^)\s]+)\)", text) + re.findall(r'<img src="([^"]+)"', text)
+        local = [t.split("#")[0] for t in targets if not re.match(r"[a-z]+:", t) and not t.startswith("#")]
+        assert local or page != "README.md", page
+        missing = [t for t in local if not (ROOT / t).exists()]
+        assert not missing, f"{page} links to files that do not exist: {missing}"
+
+
+def test_the_readme_is_a_front_page():
+    assert len(_readme().splitlines()) <= 150
