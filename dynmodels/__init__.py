@@ -1,10 +1,11 @@
 """dynmodels: the plants of Zak's *Systems and Control*, chapter 1, as MuJoCo models checked against the book.
 
     >>> import dynmodels
-    >>> dynmodels.names()
     >>> p = dynmodels.load("pendulum", l=1.0)
     >>> traj = p.simulate(t_final=5.0)          # MuJoCo
     >>> ref = p.reference(t_final=5.0)          # the book's ODE: scipy DOP853 (linear plants: exact)
+    >>> bool(abs(traj.x - ref.x).max() < 1e-6)
+    True
 """
 
 from __future__ import annotations
@@ -97,10 +98,53 @@ __all__ = ["names", "load", "sweep", "Plant", "MujocoPlant", "CheckSpec", "Traje
 
 
 def names() -> tuple[str, ...]:
-    """The plant names, sorted."""
+    """The names of the registered plants.
+
+    Returns
+    -------
+    tuple of str
+        Every plant's name, sorted: what `load` takes.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> len(dynmodels.names()), dynmodels.names()[:2]
+    (16, ('cartpole', 'competing_species'))
+    """
     return tuple(registry())
 
 
 def load(name: str, preset: str | None = None, **params) -> Plant:
-    """A plant with the book's parameters, changed by a named ``preset`` and then by ``params``."""
+    """A plant: the book's parameters, then a named preset, then your overrides.
+
+    Parameters
+    ----------
+    name : str
+        The plant's name, one of `names()`.
+    preset : str, optional
+        A named set of parameter values of the plant (``Plant.presets``), applied over the defaults.
+    **params : float
+        Parameter values by name (SI units), applied last; each is checked against its range.
+
+    Returns
+    -------
+    Plant
+        A `MujocoPlant` (its MuJoCo model compiled with these parameters) or an `OdePlant`.
+
+    Raises
+    ------
+    UnknownPlantError
+        For a name that is not a plant (the message names the closest ones).
+    ParameterError
+        For an unknown preset or parameter, or a value outside its range.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> p = dynmodels.load("pendulum", l=1.0)
+    >>> p.params["l"], p.states
+    (1.0, ('theta', 'theta_dot'))
+    >>> dynmodels.load("cartpole", "frictionless").params["mu_c"]
+    0.0
+    """
     return plant_class(name)(preset, **params)

@@ -101,7 +101,7 @@ def set_point_lqr(env, output: str, Q) -> Callable:
     the plant's own ``ss()`` at x = 0, sampled with a zero-order hold at the control step, with state
     weights ``Q`` and the input weighted by 1 / scale^2 (Bryson's rule: the largest acceptable excursion
     of each); the feed-forward is the equilibrium at the target r of the state ``output``,
-    [A B; C 0] [x*; u*] = [0; r], so that u = u* - K (x - x*). The target is read from the observation."""
+    ``[A B; C 0] [x*; u*] = [0; r]``, so that ``u = u* - K (x - x*)``. The target is read from the observation."""
     import control
 
     plant, scale = env.physics.plant, env.task.scale[0]

@@ -3,7 +3,7 @@
     >>> import gymnasium, dynmodels
     >>> env = gymnasium.make("dynmodels/cartpole-balance-v0", render_mode="rgb_array")
     >>> obs, info = env.reset(seed=0)          # the same episode as task_kwargs={"random": 0}
-    >>> gymnasium.make("dynmodels:dynmodels/pendulum-swingup-v0")   # a fresh process: imports dynmodels
+    >>> env = gymnasium.make("dynmodels:dynmodels/pendulum-swingup-v0")   # in a fresh process: imports dynmodels
 
 The ids are registered when both dynmodels and Gymnasium are imported, in either order, without
 ``import dynmodels`` importing Gymnasium (it would add ~0.15 s to every import): ``import dynmodels``

@@ -1,10 +1,13 @@
 """Parameter sweeps: one run (or one batch of runs) of a plant at every point of a grid of parameters,
 as one labelled xarray Dataset, run in this process or as Ray tasks (issue 10).
 
-    >>> import dynmodels
-    >>> ds = dynmodels.sweep("cartpole", {"l": np.linspace(0.5, 2, 16), "M": [1, 2, 3]}, t_final=2.0)
-    >>> ds["theta"].sel(l=0.5, M=2)              # (time,): bit for bit load("cartpole", l=0.5, M=2).simulate(...)
+    >>> import dynmodels, numpy as np
+    >>> ds = dynmodels.sweep("cartpole", {"l": np.linspace(0.5, 2, 4), "M": [1, 2]}, t_final=0.5)
+    >>> theta = ds["theta"].sel(l=0.5, M=2)      # (time,): bit for bit load("cartpole", l=0.5, M=2).simulate(...)
+    >>> bool((theta.values == dynmodels.load("cartpole", l=0.5, M=2).simulate(t_final=0.5)["theta"]).all())
+    True
     >>> dynmodels.sweeps.dataset_to_file(ds, "sweep.nc")  # or sweep(..., out=...); xarray.load_dataset reads it
+    PosixPath('sweep.nc')
 
 The grid is the outer product of its value lists, in the dict's order (which is the order of the
 Dataset's dimensions). Every point is checked before any run: the names and values of the grid and of

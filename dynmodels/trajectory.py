@@ -348,8 +348,10 @@ class Trajectory:
 
         Examples
         --------
+        >>> import dynmodels, pandas
         >>> run = dynmodels.load("pendulum").simulate(t_final=0.1)
         >>> run.save("run.csv")                     # also writes run.csv.json
+        PosixPath('run.csv')
         >>> pandas.read_csv("run.csv").columns.tolist()
         ['t', 'theta', 'theta_dot', 'u']
         """
@@ -417,7 +419,10 @@ class Trajectory:
 
         Examples
         --------
-        >>> back = Trajectory.load("run.csv")
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").simulate(t_final=0.1).save("run.csv")
+        PosixPath('run.csv')
+        >>> back = dynmodels.Trajectory.load("run.csv")
         >>> back.plant, back.states
         ('pendulum', ('theta', 'theta_dot'))
         """
