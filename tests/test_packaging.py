@@ -80,7 +80,8 @@ def _third_party_imports(folder: Path, nested: bool | None = None) -> set[str]:
                 names |= {a.name.split(".")[0] for a in node.names}
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 names.add(node.module.split(".")[0])
-    return {n for n in names if n not in sys.stdlib_module_names and n not in ("dynmodels", "conftest", "tests")}
+    own = {p.stem for p in folder.rglob("*.py")}  # the folder's own modules (tests/_browser.py)
+    return {n for n in names if n not in sys.stdlib_module_names and n not in {"dynmodels", "tests", *own}}
 
 
 def test_every_imported_package_is_declared():
