@@ -267,6 +267,7 @@ def _define_env_class():
 
         Examples
         --------
+        >>> import gymnasium
         >>> env = gymnasium.make("dynmodels/cartpole-balance-v0", flatten=True)
         >>> obs, info = env.reset(seed=0)
         >>> obs.shape

@@ -158,7 +158,8 @@ def no_plant_is_loaded(monkeypatch):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"seed": 0}, r"pendulum swingup: unknown task_kwargs key 'seed'; valid: time_limit, random, preset, params$"),
+    ({"seed": 0}, r"pendulum swingup: unknown task_kwargs key 'seed'; valid: time_limit, random, preset, params, "
+     r"randomize, obs_noise, action_noise$"),
     ({"randm": 0}, r"unknown task_kwargs key 'randm' \(did you mean 'random'.*\); valid: time_limit, random"),
     ({"environment_kwargs": {}}, r"unknown task_kwargs key 'environment_kwargs' \(give it as environment_kwargs\)"),
     ([("random", 0)], r"task_kwargs must be None or a dict with keys from time_limit, random, preset, params"),

@@ -9,6 +9,7 @@ from __future__ import annotations
 import collections
 import contextvars
 import copy
+import dataclasses
 import functools
 import inspect
 import math
@@ -26,7 +27,7 @@ from dm_env import specs
 import dynmodels
 
 from ..errors import InputError, ParameterError
-from ..params import closest
+from ..params import closest, resolve
 
 # control.Environment's own keyword arguments (all but physics and task), read from dm_control itself.
 ENVIRONMENT_KWARGS = tuple(name for name in inspect.signature(control.Environment.__init__).parameters
@@ -196,9 +197,10 @@ def task_parameters(constructor) -> tuple[str, ...]:
     >>> from dynmodels import suite
     >>> from dynmodels.suite import base
     >>> base.task_parameters(suite.DOMAINS["cartpole"].SUITE["balance"])
-    ('time_limit', 'random', 'preset', 'params')
+    ('time_limit', 'random', 'preset', 'params', 'randomize', 'obs_noise', 'action_noise')
     """
-    return tuple(n for n in inspect.signature(constructor).parameters if n != "environment_kwargs")
+    return tuple(n for n in inspect.signature(constructor).parameters if n != "environment_kwargs") \
+        + ROBUSTNESS_KWARGS
 
 
 def check_task_kwargs(constructor, task_kwargs, label: str) -> dict:
@@ -253,6 +255,146 @@ def _check_plant_arguments(domain: str, label: str, preset, params) -> None:
                              f"(parameters: {', '.join(p.name for p in plant.parameters)}); got {params!r}")
 
 
+# The task_kwargs every task takes on top of its constructor's own (checked_task handles them).
+ROBUSTNESS_KWARGS = ("randomize", "obs_noise", "action_noise")
+# The parameters `randomize=<a number>` draws, by their unit: every mass (and rotational inertia),
+# length, stiffness and damping; not gravity, ratios, electrical constants, loads or speeds.
+RANDOMIZED_UNITS = {"kg": "mass", "kg m^2": "inertia", "N m s^2/rad": "inertia", "m": "length",
+                    "N/m": "stiffness", "N m/rad": "stiffness", "N/rad": "stiffness",
+                    "N s/m": "damping", "N m s/rad": "damping"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Robustness:
+    """What a task draws on top of its own episode: ``widths`` (parameter -> relative half-width, each
+    episode's value uniform in nominal x (1 +- width)), ``obs_noise`` (observation name -> the standard
+    deviation of Gaussian noise added to each entry, in the observation's units) and ``action_noise``
+    (the standard deviation of Gaussian noise added to the normalised action, before it is clipped)."""
+
+    widths: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    obs_noise: Mapping[str, float] | float = 0.0
+    action_noise: float = 0.0
+
+    def __bool__(self):
+        return bool(self.widths or self.obs_noise or self.action_noise)
+
+
+def randomized_parameters(plant_class) -> tuple[str, ...]:
+    """The parameters that ``randomize=<a number>`` draws: every mass, inertia, length, stiffness and
+    damping of the plant (``RANDOMIZED_UNITS``, by unit).
+
+    Parameters
+    ----------
+    plant_class : type
+        A plant class (``dynmodels.plant_class(name)``).
+
+    Returns
+    -------
+    tuple of str
+        The parameter names, in the plant's order.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels.suite import base
+    >>> base.randomized_parameters(dynmodels.plant_class("cartpole"))
+    ('m', 'M', 'l')
+    """
+    return tuple(p.name for p in plant_class.parameters if p.unit in RANDOMIZED_UNITS)
+
+
+def _sigma(value, field: str, label: str) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not (
+            math.isfinite(value) and value >= 0):
+        raise InputError(f"{label}: {field} must be a finite standard deviation >= 0, got {value!r}")
+    return float(value)
+
+
+def check_robustness(domain: str, label: str, preset=None, params=None, randomize=None, obs_noise=0.0,
+                     action_noise=0.0) -> Robustness:
+    """The ``randomize``, ``obs_noise`` and ``action_noise`` task arguments, checked against the plant
+    before it is compiled.
+
+    Parameters
+    ----------
+    domain : str
+        The plant.
+    label : str
+        The task in a message ("pendulum swingup").
+    preset, params
+        The task's own plant arguments: the nominal values the widths are relative to.
+    randomize : dict or float, optional
+        Parameter name -> relative half-width >= 0 (each episode draws the parameter uniformly in
+        nominal x (1 +- width), which must stay in the parameter's range: below 1 for a positive one); a
+        number: that width for every parameter of ``randomized_parameters``.
+    obs_noise : float or dict, optional
+        The standard deviation of the Gaussian noise on every observation entry, in its own units; a dict:
+        per observation name (checked when the task is built).
+    action_noise : float, optional
+        The standard deviation of the Gaussian noise on the normalised action (in [-1, 1] units).
+
+    Returns
+    -------
+    Robustness
+
+    Raises
+    ------
+    ParameterError
+        An unknown parameter (with the closest names), a width that is not a number >= 0, a parameter
+        that is zero (a relative width draws nothing) or a count, or a drawn range that leaves the
+        parameter's own range (naming the parameter and the end that leaves it).
+    InputError
+        A noise that is not a finite number >= 0.
+
+    Examples
+    --------
+    >>> from dynmodels.suite import base
+    >>> base.check_robustness("pendulum", "pendulum swingup", randomize={"M": 0.2}).widths
+    {'M': 0.2}
+    """
+    cls = dynmodels.plant_class(domain)
+    by_name = {p.name: p for p in cls.parameters}
+    if randomize is None:
+        widths = {}
+    elif isinstance(randomize, numbers.Real) and not isinstance(randomize, (bool, np.bool_)):
+        widths = dict.fromkeys(randomized_parameters(cls), randomize)
+    elif isinstance(randomize, Mapping) and all(isinstance(k, str) for k in randomize):
+        widths = dict(randomize)
+    else:
+        raise ParameterError(f"{label}: randomize must be None, a relative half-width for every mass, "
+                             f"length, stiffness and damping, or a dict of parameter names to widths; got "
+                             f"{randomize!r}")
+    nominal = resolve(domain, cls.parameters, cls.presets, preset, params or {})
+    for name, width in widths.items():
+        if name not in by_name:
+            raise ParameterError(f"{label}: randomize names an unknown parameter {name!r}"
+                                 f"{_choices(name, list(by_name))}")
+        param = by_name[name]
+        if isinstance(width, (bool, np.bool_)) or not isinstance(width, numbers.Real) or not (
+                math.isfinite(width) and width >= 0):
+            raise ParameterError(f"{label}: randomize[{name!r}] must be a relative half-width >= 0 (the "
+                                 f"parameter drawn in nominal x (1 +- width)), got {width!r}")
+        if param.range == "count":
+            raise ParameterError(f"{label}: randomize[{name!r}]: {name} ({param.doc}) is a whole number; it is "
+                                 f"not drawn from a continuous range")
+        if nominal[name] == 0 and width > 0:
+            raise ParameterError(f"{label}: randomize[{name!r}]: {name} is 0 here, and a relative width draws "
+                                 f"nothing; give it a nonzero value in params first")
+        for end in (nominal[name] * (1 - width), nominal[name] * (1 + width)):
+            try:
+                param.check(end, domain)
+            except ParameterError as err:
+                raise ParameterError(f"{label}: randomize[{name!r}] = {width!r} draws {name} from "
+                                     f"{nominal[name]!r} x (1 +- {width!r}), reaching {end!r} [{param.unit}], "
+                                     f"outside its range: {err}") from None
+        widths[name] = float(width)
+    if isinstance(obs_noise, Mapping):
+        obs_noise = {str(k): _sigma(v, f"obs_noise[{k!r}]", label) for k, v in obs_noise.items()}
+    else:
+        obs_noise = _sigma(obs_noise, "obs_noise", label)
+    return Robustness(widths, obs_noise, _sigma(action_noise, "action_noise", label))
+
+
 def checked_task(constructor):
     """Decorate a domain's task constructor (below ``SUITE.add``): its arguments are checked before the
     plant is loaded (unknown keywords listing the valid ones, time_limit, random, preset, params and
@@ -288,6 +430,7 @@ def checked_task(constructor):
 
     @functools.wraps(constructor)
     def build(*args, **kwargs):
+        robust = {key: kwargs.pop(key) for key in ROBUSTNESS_KWARGS if key in kwargs}
         check_task_kwargs(constructor, {k: v for k, v in kwargs.items() if k != "environment_kwargs"}, label)
         try:
             bound = signature.bind(*args, **kwargs)
@@ -303,11 +446,14 @@ def checked_task(constructor):
         check_seconds(a["time_limit"], "time_limit", label, unlimited=True)
         a["random"] = check_random(a["random"], label)
         _check_plant_arguments(domain, label, a["preset"], a["params"])
+        robustness = check_robustness(domain, label, a["preset"], a["params"], **robust)
         token = _BUILDING.set(label)
         try:
-            return constructor(*bound.args, **bound.kwargs)
+            env = constructor(*bound.args, **bound.kwargs)
         finally:
             _BUILDING.reset(token)
+        env.task.make_robust(env.physics, robustness)
+        return env
 
     build.label = label
     return build
@@ -344,6 +490,30 @@ class Physics(mujoco.Physics):
         physics = cls.from_model(wrapper.MjModel(copy.copy(plant.model)))  # a copy: the plant stays as it is
         physics.plant = plant
         return physics
+
+    def use_plant(self, plant) -> None:
+        """Make this physics ``plant``'s: a copy of its compiled model in place of the current one, with
+        fresh data (a randomised episode's draw; the model's structure is the same, its numbers the drawn
+        plant's). dm_control has no public call that swaps in a compiled model (its ``reload_from_xml_*``
+        go through MJCF text, which MjSpec writes to 6 significant digits), so this uses the one its own
+        reloads end in; rendering contexts are made again at the next render.
+
+        Parameters
+        ----------
+        plant : MujocoPlant
+            A plant of the same MJCF file (the domain's, with other parameter values).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> from dynmodels.suite import base
+        >>> physics = base.Physics.from_plant(dynmodels.load("pendulum"))
+        >>> physics.use_plant(dynmodels.load("pendulum", M=4.0))
+        >>> float(physics.model.body_mass[1]), physics.plant.params["M"]
+        (4.0, 4.0)
+        """
+        self._reload_from_model(wrapper.MjModel(copy.copy(plant.model)))
+        self.plant = plant
 
     def book_state(self) -> np.ndarray:
         """The plant's state in the book's order (``Plant.states``), through the plant's own map.
@@ -389,9 +559,10 @@ class Physics(mujoco.Physics):
 class Task(base.Task):
     """A task on a dynmodels plant. Subclasses set ``actions`` (the plant inputs the agent drives) and
     ``scale`` (the physical value of each at action +-1: actions are normalised to [-1, 1], as dm_control's
-    benchmarking tasks require), and write ``initial_state``, ``get_observation`` and ``get_reward``;
-    ``get_observation`` must work before the first reset (dm_control's specs are read from it), so what an
-    episode draws has a default from ``__init__``. Inputs the agent does not drive are set by
+    benchmarking tasks require), and write ``initial_state``, ``observe`` and ``get_reward``, and where an
+    episode draws more (a target, a road), ``start_episode``; ``observe`` must work before the first reset
+    (dm_control's specs are read from it), so what an episode draws has a default from ``__init__``.
+    ``get_observation`` is ``observe`` with the observation noise of ``make_robust`` added. Inputs the agent does not drive are set by
     ``exogenous`` (a disturbance: zero by default); ``set_inputs`` maps the scaled action onto the plant's
     inputs. ``label`` names the task in messages ("cartpole balance"; the class name outside
     ``checked_task``)."""
@@ -406,6 +577,43 @@ class Task(base.Task):
     def __init__(self, random=None):
         self.label = _BUILDING.get() or type(self).__name__
         super().__init__(random=check_random(random, self.label))
+        self.robustness, self.nominal, self.drawn = Robustness(), None, {}
+        self._noise = None  # the observation noise of the current step, drawn in after_step
+
+    def make_robust(self, physics, robustness: Robustness) -> None:
+        """Randomise the plant's parameters every episode and add noise to observations and actions
+        (``checked_task`` calls it with the ``randomize``, ``obs_noise`` and ``action_noise`` task arguments).
+        Every draw comes from the task's own ``random``, so a seed gives the same parameters, noise and
+        episode bit for bit. Noisy observations lose the bounds that held by construction (``bounds``).
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics, of the nominal plant (the widths are relative to its parameters).
+        robustness : Robustness
+            From ``check_robustness``.
+
+        Raises
+        ------
+        InputError
+            ``obs_noise`` names an observation the task does not have.
+        """
+        observations = list(self.observe(physics))
+        if isinstance(robustness.obs_noise, Mapping):
+            for name in robustness.obs_noise:
+                if name not in observations:
+                    raise InputError(f"{self.label}: obs_noise names {name!r}, not an observation"
+                                     f"{_choices(name, observations)}")
+            noisy = {name for name, sigma in robustness.obs_noise.items() if sigma > 0}
+        else:
+            noisy = set(observations) if robustness.obs_noise > 0 else set()
+        self.robustness, self.nominal = robustness, physics.plant
+        self.bounds = {name: b for name, b in type(self).bounds.items() if name not in noisy}
+
+    def obs_sigma(self, name: str) -> float:
+        """The observation noise's standard deviation on the observation ``name`` (0: none)."""
+        noise = self.robustness.obs_noise
+        return float(noise.get(name, 0.0)) if isinstance(noise, Mapping) else float(noise)
 
     def action_spec(self, physics):
         """The normalised action's spec: a BoundedArray in [-1, 1], one entry per driven input.
@@ -485,7 +693,39 @@ class Task(base.Task):
         return np.clip(self.checked_action(action), -1.0, 1.0) * np.asarray(self.scale, dtype=float)
 
     def before_step(self, action, physics):
+        sigma = self.robustness.action_noise
+        if sigma > 0:  # in the action's own (normalised) units, before the clip to [-1, 1]
+            action = self.checked_action(action) + sigma * self.random.normal(size=len(self.actions))
         self.set_inputs(physics, self.physical(action))
+
+    def after_step(self, physics):
+        super().after_step(physics)  # dm_control's: the reward's colours (it runs at every reset too)
+        if self.robustness.obs_noise:  # one draw per observation dm_control returns; specs read none
+            self._noise = {name: self.obs_sigma(name) * self.random.normal(size=np.shape(value))
+                           for name, value in self.observe(physics).items()}
+
+    def get_observation(self, physics):
+        """The task's observation (``observe``), with the observation noise of this step added.
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+
+        Returns
+        -------
+        collections.OrderedDict
+            Name -> numpy.ndarray, as ``observe`` gives it, plus noise where ``obs_noise`` asks for it.
+        """
+        clean = self.observe(physics)
+        if self._noise is None:
+            return clean
+        return collections.OrderedDict((name, value + self._noise[name]) for name, value in clean.items())
+
+    def observe(self, physics):
+        """The observation without noise, a dict of float arrays (each task writes it; ``observation``
+        makes one). It must work before the first reset: dm_control reads the specs from it."""
+        raise NotImplementedError
 
     def set_inputs(self, physics, values) -> None:
         """Set the plant's inputs: the driven ones to ``values`` (physical units), the others to
@@ -520,8 +760,26 @@ class Task(base.Task):
         return np.zeros(len(physics.plant.inputs))
 
     def initialize_episode(self, physics):
+        """A new episode: the randomised parameters first (what the episode draws next may read them),
+        then the task's own draws (``start_episode``), then the initial state."""
+        widths = self.robustness.widths
+        if widths:
+            nominal = self.nominal.params
+            self.drawn = {name: nominal[name] * (1 + w * self.random.uniform(-1.0, 1.0)) for name, w in widths.items()}
+            physics.use_plant(dynmodels.load(self.nominal.name, self.nominal.preset, **{**nominal, **self.drawn}))
+        self.start_episode(physics)
         physics.set_book_state(self.initial_state(physics))
         super().initialize_episode(physics)
+
+    def start_episode(self, physics) -> None:
+        """What a task draws for an episode besides its initial state (a target, a road, load steps),
+        with ``self.random``; the parameters are this episode's. Default: nothing.
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+        """
 
     def initial_state(self, physics) -> np.ndarray:
         """The book state an episode starts from, drawn with ``self.random`` (each task writes it).
@@ -644,17 +902,16 @@ class SetPoint(Task):
         """
         raise NotImplementedError
 
-    def initialize_episode(self, physics):
+    def start_episode(self, physics):
         if self.target_gap > 0:  # |target| in [target_gap, target_range[1]], either side of the start
             self.target = self.random.choice([-1.0, 1.0]) * self.random.uniform(self.target_gap, self.target_range[1])
         else:
             self.target = self.random.uniform(*self.target_range)
-        super().initialize_episode(physics)
 
     def initial_state(self, physics):
         return np.zeros(len(physics.plant.states))
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         return self.observation(state=physics.book_state(), target=self.target)
 
     def get_reward(self, physics):

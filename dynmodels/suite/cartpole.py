@@ -40,7 +40,7 @@ class Balance(base.Task):
         theta = np.pi + self.random.uniform(-0.1, 0.1) if self.swing_up else self.random.uniform(-0.1, 0.1)
         return [theta, 0.0, self.random.uniform(-0.5, 0.5), 0.0]
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         th = physics.angle()
         return self.observation(position=[physics.cart_position(), np.cos(th), np.sin(th)],
                                 velocity=physics.velocities())

@@ -38,11 +38,10 @@ class SpeedRegulation(base.Task):
         super().__init__(random=random)
         self.steps, self.loads = np.zeros(1), np.zeros(1)  # no load until an episode draws its levels
 
-    def initialize_episode(self, physics):
+    def start_episode(self, physics):
         self.steps = np.concatenate([[0.0], np.sort(self.random.uniform(5.0, 25.0, 3))])
         sign = self.random.choice([-1.0, 1.0], 4)
         self.loads = sign * self.random.uniform(0.1, 0.2, 4) * physics.plant.params["tau"]
-        super().initialize_episode(physics)
 
     def load(self, time) -> float:
         """The extra load torque at ``time``: the level of the last change before it."""
@@ -54,7 +53,7 @@ class SpeedRegulation(base.Task):
     def initial_state(self, physics):
         return physics.plant.equilibrium() + [self.random.uniform(-0.02, 0.02), 0.0, 0.0]
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         omega0 = physics.plant.equilibrium()[2]
         return self.observation(state=physics.book_state(), speed_error=physics.engine_speed() - omega0)
 

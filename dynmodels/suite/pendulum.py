@@ -35,7 +35,7 @@ class SwingUp(base.Task):
     def initial_state(self, physics):
         return [self.random.uniform(-np.pi, np.pi), 0.0]
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         th = physics.angle()
         return self.observation(orientation=[np.cos(th), np.sin(th)], velocity=physics.angular_velocity())
 

@@ -45,10 +45,9 @@ class RideComfort(base.Task):
         self.road = (np.zeros(4), np.ones(4), np.zeros(4))  # a flat road until an episode draws one
         self.mean_square, self.time = 0.0, 0.0  # the running mean square of z_s_ddot and when it was taken
 
-    def initialize_episode(self, physics):
+    def start_episode(self, physics):
         self.road = (self.random.uniform(0.05, 0.2, 4), self.random.uniform(1.0, 12.0, 4),
                      self.random.uniform(0, 2 * np.pi, 4))
-        super().initialize_episode(physics)
 
     def after_step(self, physics):
         # the exponentially weighted running mean square (time constant ``window``), sampled each step
@@ -70,7 +69,7 @@ class RideComfort(base.Task):
         self.mean_square, self.time = physics.plant.f(0.0, x, at_rest)[1] ** 2, physics.data.time
         return x
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         return self.observation(state=physics.book_state(), discomfort=np.sqrt(self.mean_square))
 
     def get_reward(self, physics):

@@ -29,15 +29,14 @@ class Reach(base.Task):
         super().__init__(random=random)
         self.target = np.array([0.0, 1.0])  # until an episode draws one
 
-    def initialize_episode(self, physics):
+    def start_episode(self, physics):
         r, th = self.random.uniform(0.5, 1.5), self.random.uniform(0.0, np.pi)
         self.target = np.array([r * np.cos(th), r * np.sin(th)])
-        super().initialize_episode(physics)
 
     def initial_state(self, physics):
         return [self.random.uniform(-np.pi / 2, np.pi / 2), 0.0, self.random.uniform(0.5, 1.5), 0.0]
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         return self.observation(state=physics.book_state(), load=physics.load_position(), target=self.target)
 
     def get_reward(self, physics):

@@ -32,15 +32,14 @@ class LaneChange(base.Task):
         super().__init__(random=random)
         self.target = LANE  # until an episode draws a side
 
-    def initialize_episode(self, physics):
+    def start_episode(self, physics):
         self.target = LANE * self.random.choice([-1.0, 1.0])
-        super().initialize_episode(physics)
 
     def initial_state(self, physics):
         # somewhere in the own lane, nearly straight
         return [0.0, self.random.uniform(-0.02, 0.02), 0.0, self.random.uniform(-0.3, 0.3)]
 
-    def get_observation(self, physics):
+    def observe(self, physics):
         return self.observation(state=physics.book_state(), lane_error=physics.lateral_position() - self.target)
 
     lane_margin, heading_margin = LANE, 0.2  # the reward falls to 0.1 this far beyond +-0.2 m, +-0.02 rad
