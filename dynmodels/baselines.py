@@ -6,7 +6,9 @@ task's action spec) for a task of ``dynmodels.suite``; each domain module design
 ``baseline(task, env)`` (LQR from ``Plant.ss`` through python-control for balancing, holding and
 positioning, energy shaping for swing-up, skyhook damping for ride comfort, ...). ``evaluate`` runs a
 policy over seeded episodes; ``compare`` puts the baseline beside the zero action and uniform random
-actions (``dynmodels baselines``).
+actions (``dynmodels baselines``). With ``randomize`` every mass, inertia, length, stiffness and damping
+of the plant is drawn +-width each episode (the task's ``randomize``), while each baseline stays designed
+on the nominal plant (it is built before the first episode draws): that row measures its robustness.
 """
 
 from __future__ import annotations
@@ -151,18 +153,22 @@ class Score:
     mean: float
     std: float
     episodes: int
+    randomize: float = 0.0  # the relative half-width of every mass, length, stiffness and damping; 0: nominal
 
 
-def evaluate(plant: str, task: str, which: str = "baseline", seeds=SEEDS) -> Score:
+def evaluate(plant: str, task: str, which: str = "baseline", seeds=SEEDS, randomize: float = 0.0) -> Score:
     """The per-step reward of ``which`` ("baseline", "zero" or "random") on ``task``, one episode per seed
-    (the task's random initial state and the random policy both seeded by it)."""
+    (the task's random initial state, its drawn parameters and the random policy all seeded by it).
+    ``randomize``: the task's ``randomize`` width for every mass, inertia, length, stiffness and damping
+    (0: the nominal plant); the baseline is designed on the nominal plant either way."""
     from . import suite
 
     if which not in POLICIES:
         raise InputError(f"policy must be one of {', '.join(POLICIES)}, got {which!r}")
     means = []
     for seed in seeds:
-        env = suite.load(plant, task, task_kwargs={"random": seed})
+        kwargs = {"random": seed, **({"randomize": randomize} if randomize else {})}
+        env = suite.load(plant, task, task_kwargs=kwargs)
         if which == "baseline":
             act = policy(plant, task, env)
         elif which == "zero":
@@ -170,14 +176,17 @@ def evaluate(plant: str, task: str, which: str = "baseline", seeds=SEEDS) -> Sco
         else:
             act = random_policy(env, seed)
         means.append(episode(env, act).mean())
-    return Score(plant, task, which, float(np.mean(means)), float(np.std(means)), len(means))
+    return Score(plant, task, which, float(np.mean(means)), float(np.std(means)), len(means), float(randomize))
 
 
-def compare(tasks=None, seeds=SEEDS) -> list[Score]:
-    """Every policy of POLICIES on every task (default: all of dynmodels.suite.ALL_TASKS)."""
+def compare(tasks=None, seeds=SEEDS, randomize: float = 0.0) -> list[Score]:
+    """Every policy of POLICIES on every task (default: all of dynmodels.suite.ALL_TASKS), on the nominal
+    plant and, with ``randomize``, again with every mass, length, stiffness and damping drawn +-width."""
     from . import suite
 
-    return [evaluate(d, t, which, seeds) for d, t in (tasks or suite.ALL_TASKS) for which in POLICIES]
+    widths = (0.0, randomize) if randomize else (0.0,)
+    return [evaluate(d, t, which, seeds, w) for d, t in (tasks or suite.ALL_TASKS) for w in widths
+            for which in POLICIES]
 
 
 def as_dicts(scores: list[Score]) -> list[dict]:
@@ -195,9 +204,10 @@ def table(scores: list[Score]) -> str:
     Returns
     -------
     str
-        One row a task, named as ``task_name`` spells it (``cartpole-balance``, what ``--tasks`` takes):
-        each policy's mean per-step reward +- its spread over seeds, and the larger of the zero and random
-        policies' scores as a fraction of the baseline's.
+        One row a task, named as ``task_name`` spells it (``cartpole-balance``, what ``--tasks`` takes),
+        and one more for a randomised evaluation (``cartpole-balance +-20 %``): each policy's mean
+        per-step reward +- its spread over seeds, and the larger of the zero and random policies' scores
+        as a fraction of the baseline's.
 
     Examples
     --------
@@ -207,14 +217,15 @@ def table(scores: list[Score]) -> str:
     pendulum-swingup  0.800 +- 0.010  -     -       -
     """
     rows = [("task", "baseline", "zero", "random", "best other / baseline")]
-    by_task: dict[tuple[str, str], dict[str, Score]] = {}
+    by_task: dict[tuple[str, str, float], dict[str, Score]] = {}
     for s in scores:
-        by_task.setdefault((s.plant, s.task), {})[s.policy] = s
-    for (plant, task), got in by_task.items():
+        by_task.setdefault((s.plant, s.task, s.randomize), {})[s.policy] = s
+    for (plant, task, width), got in by_task.items():
         cells = [f"{got[w].mean:.3f} +- {got[w].std:.3f}" if w in got else "-" for w in POLICIES]
         others = [got[w].mean for w in ("zero", "random") if w in got]
         ratio = f"{max(others) / got['baseline'].mean:.2f}" if others and "baseline" in got else "-"
-        rows.append((task_name(plant, task), *cells, ratio))
+        name = task_name(plant, task) + (f" +-{100 * width:g} %" if width else "")
+        rows.append((name, *cells, ratio))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))

@@ -275,10 +275,14 @@ def cmd_baselines(args) -> int:
     if args.seeds < 1:
         raise InputError(f"--seeds must be a whole number >= 1 (episodes per policy), got {args.seeds}")
     seeds = range(args.seeds)
+    widths = (0.0,)
+    if args.randomize is not None:
+        widths = (0.0, _positive(args.randomize, "--randomize"))
     scores = []
     for d, t in tasks:
-        for which in baselines.POLICIES:
-            scores.append(baselines.evaluate(d, t, which, seeds))
+        for width in widths:
+            for which in baselines.POLICIES:
+                scores.append(baselines.evaluate(d, t, which, seeds, width))
         if not args.json:
             print(f"{baselines.task_name(d, t)}: done", file=sys.stderr)
     print(json.dumps(baselines.as_dicts(scores), indent=2) if args.json else baselines.table(scores))
@@ -458,6 +462,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="domains (cartpole) or DOMAIN-TASK (cartpole-balance), as the table prints them "
                         "(default: every task)")
     p.add_argument("--seeds", type=int, default=10, metavar="N", help="episodes per policy, seeds 0..N-1")
+    p.add_argument("--randomize", type=_number, metavar="W",
+                   help="also a row per task with every mass, inertia, length, stiffness and damping drawn "
+                        "+-W (relative, e.g. 0.2) each episode; the baselines stay designed on the nominal plant")
     p.add_argument("--json", action="store_true", help="every score, as JSON")
     p.set_defaults(run=cmd_baselines)
 

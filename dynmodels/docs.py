@@ -53,14 +53,24 @@ def _tasks(cls) -> tuple[list[dict], str | None]:
 
     if cls.name not in suite.DOMAINS:
         return [], dict(suite.NO_DOMAIN).get(cls.name, "no domain module dynmodels/suite/<plant>.py yet")
+    from .suite import base
+
     tasks = []
     for task, constructor in sorted(suite.DOMAINS[cls.name].SUITE.items()):
         limit = inspect.signature(constructor).parameters.get("time_limit")
+        env = constructor()
+        # an action is a plant input, or (the governor's trim) the task's own, its unit in Task.units
+        units = {**env.task.units, **{i: cls.conventions[i][0] for i in cls.inputs}}
         tasks.append({
             "name": task,
             "tags": [tag for tag, pairs in suite.TASKS_BY_TAG.items() if (cls.name, task) in pairs],
             "time_limit": None if limit is None or limit.default is inspect.Parameter.empty else limit.default,
             "load": f'dynmodels.suite.load("{cls.name}", "{task}")',
+            # what obs_noise and action_noise are in: the observations' units, the action's full scale
+            "observations": {k: list(v) for k, v in env.task.observation_units(env.physics).items()},
+            "actions": [{"input": a, "scale": float(x), "unit": units[a]}
+                        for a, x in zip(env.task.actions, env.task.scale)],
+            "randomized": list(base.randomized_parameters(cls)),
         })
     return tasks, None
 
@@ -176,6 +186,7 @@ def text(info: dict) -> str:
     if tasks:
         lines += ["", f"dm_control tasks ({len(tasks)})"]
         lines += _table([_task_line(t) for t in tasks], ("task", "tags", "time limit", "load"))
+        lines += [f"  {t['name']}: {task_robustness(t)}".replace("`", "") for t in tasks]
     else:
         lines += ["", f"dm_control tasks: none ({info['tasks_note']})"]
 
@@ -201,6 +212,18 @@ def _md_table(head: tuple[str, ...], rows) -> list[str]:
 def _task_note(task: dict) -> str:
     limit = _time_limit(task)
     return ", ".join([*task["tags"], *([f"time limit {limit}"] if limit else [])]) or "untagged"
+
+
+def _units(units: list[str]) -> str:
+    return units[0] if len(set(units)) == 1 else f"({', '.join(units)})"
+
+
+def task_robustness(task: dict) -> str:
+    """The units an ``obs_noise`` and an ``action_noise`` are in, and what ``randomize=<width>`` draws."""
+    obs = ", ".join(f"`{k}` {_units(v)}" for k, v in task["observations"].items())
+    act = ", ".join(f"`{a['input']}` = {number(a['scale'])} {a['unit']} at action +-1" for a in task["actions"])
+    drawn = ", ".join(f"`{p}`" for p in task["randomized"]) or "none"
+    return f"observations {obs}; action (normalised, [-1, 1]): {act}; `randomize=<width>` draws {drawn}"
 
 
 def _md_plant(info: dict) -> list[str]:
@@ -232,6 +255,9 @@ def _md_plant(info: dict) -> list[str]:
     if tasks:
         out += ["", "**dm_control tasks**: " + "; ".join(f"`{t['name']}` ({_task_note(t)}): `{t['load']}`"
                                                          for t in tasks) + "."]
+        out += ["", "**Noise and randomisation** (`task_kwargs` `obs_noise` in the observations' units, "
+                "`action_noise` in the normalised action's): "
+                + "; ".join(f"`{t['name']}`: {task_robustness(t)}" for t in tasks) + "."]
     else:
         out += ["", f"**dm_control tasks**: none ({info['tasks_note']})."]
     figs = info["figures"]

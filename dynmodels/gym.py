@@ -238,6 +238,12 @@ def _define_env_class():
         ``task_kwargs={"random": s}`` would (the same episode as dm_control's, bit for bit); ``reset()``
         continues the stream.
 
+        ## Randomisation and noise
+
+        ``task_kwargs={"randomize": {param: width} or width, "obs_noise": sigma, "action_noise": sigma}``
+        as for ``dynmodels.suite.load``: the parameters drawn at each reset are ``info["params"]`` (and
+        ``env.unwrapped.environment.task.drawn``); ``reset(seed=s)`` draws the same ones.
+
         ## Episode End
 
         Truncation at the task's time limit (dm_control's discount 1 at the last step: ``truncated=True``;
@@ -291,6 +297,7 @@ def _define_env_class():
                 kwargs.setdefault("camera_id", 0)
             self.metadata = dict(type(self).metadata)  # shimmy writes render_fps into it: this instance's copy
             super().__init__(env, render_mode=render_mode, render_kwargs=kwargs)
+            self.environment = env  # the dm_control environment (its task's ``drawn`` parameters, physics)
             self.metadata["render_fps"] = 1.0 / env.control_timestep()
             EzPickle.__init__(self, plant, task, task_kwargs, environment_kwargs, visualize_reward, render_mode,
                               render_kwargs, flatten)
@@ -307,6 +314,8 @@ def _define_env_class():
 
         def reset(self, *, seed=None, options=None):
             observation, info = super().reset(seed=seed, options=options)
+            if self.environment.task.robustness.widths:  # this episode's parameters, for the log
+                info = {**info, "params": dict(self.environment.task.drawn)}
             return self._observe(observation), info
 
         def step(self, action):

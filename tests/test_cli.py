@@ -530,3 +530,12 @@ def test_a_sweep_in_a_notebook_shows_its_progress():
     assert [o.text for o in outputs if o.get("name") == "stdout"] == ["False\n"]  # stderr is no terminal, yet:
     text = "".join(o.get("text", "") + o.get("data", {}).get("text/plain", "") for o in outputs)
     assert re.search(r"sweep pendulum: 100%.*2/2", text) and "2/2 points" not in text, text
+
+
+def test_baselines_randomize_adds_a_row_per_task(capsys):
+    assert cli.main(["baselines", "--tasks", "mass_spring_damper", "--seeds", "2", "--randomize", "0.2"]) == 0
+    nominal, randomized = capsys.readouterr().out.splitlines()[2:]
+    assert nominal.split()[0] == "mass_spring_damper-hold" and nominal.split()[1] != "+-20"
+    assert randomized.split()[:3] == ["mass_spring_damper-hold", "+-20", "%"]
+    assert cli.main(["baselines", "--tasks", "pendulum", "--randomize", "0"]) == 2
+    assert "--randomize must be a finite number > 0" in capsys.readouterr().err

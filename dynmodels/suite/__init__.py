@@ -11,7 +11,8 @@ plant has a domain or is listed in ``NO_DOMAIN`` with its reason (tests/test_sui
 physics is the Plant's own MjModel: ``task_kwargs`` may carry ``preset`` and ``params`` (as for
 ``dynmodels.load``), ``random`` (None, an integer seed, a numpy RandomState or Generator) and
 ``time_limit`` (seconds > 0); ``environment_kwargs`` those of dm_control's ``control.Environment``
-(``base.ENVIRONMENT_KWARGS``). Bad arguments and actions raise DynmodelsErrors.
+(``base.ENVIRONMENT_KWARGS``). Every task also takes ``randomize``, ``obs_noise`` and ``action_noise``
+(``load``; ``base.check_robustness``). Bad arguments and actions raise DynmodelsErrors.
 """
 
 from __future__ import annotations
@@ -72,7 +73,13 @@ def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None, visua
         One of the domain's tasks (``"balance"``, ``"swingup"``, ...).
     task_kwargs : dict, optional
         ``preset`` and ``params`` (as for ``dynmodels.load``), ``random`` (None, an integer seed in
-        [0, 2**32 - 1], a numpy RandomState or Generator) and ``time_limit`` (seconds > 0).
+        [0, 2**32 - 1], a numpy RandomState or Generator) and ``time_limit`` (seconds > 0); and on every
+        task, for robustness: ``randomize`` (parameter name -> relative half-width, or one width for
+        every mass, inertia, length, stiffness and damping: each episode draws the parameters uniformly
+        in nominal x (1 +- width) and recompiles the plant's model with them; ``env.task.drawn`` holds
+        them), ``obs_noise`` (the standard deviation of Gaussian noise on every observation entry in its
+        own units, or a dict by observation name) and ``action_noise`` (on the normalised action, before
+        it is clipped to [-1, 1]). All draws come from ``random``: a seed repeats them bit for bit.
     environment_kwargs : dict, optional
         Keyword arguments of dm_control's ``control.Environment`` (``base.ENVIRONMENT_KWARGS``:
         ``control_timestep``, ``n_sub_steps``, ``flat_observation``, ...).
@@ -93,7 +100,8 @@ def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None, visua
         ``time_limit`` that is not a finite number > 0, a ``random`` of another kind, or a
         ``visualize_reward`` that is not a bool.
     ParameterError
-        A bad preset or parameter in ``task_kwargs``.
+        A bad preset or parameter in ``task_kwargs``, or a ``randomize`` that names an unknown
+        parameter or draws one outside its range (named).
 
     Examples
     --------

@@ -26,7 +26,7 @@ from dm_env import specs
 
 import dynmodels
 
-from ..errors import InputError, ParameterError
+from ..errors import DynmodelsError, InputError, ParameterError
 from ..params import closest, resolve
 
 # control.Environment's own keyword arguments (all but physics and task), read from dm_control itself.
@@ -562,10 +562,10 @@ class Task(base.Task):
     benchmarking tasks require), and write ``initial_state``, ``observe`` and ``get_reward``, and where an
     episode draws more (a target, a road), ``start_episode``; ``observe`` must work before the first reset
     (dm_control's specs are read from it), so what an episode draws has a default from ``__init__``.
-    ``get_observation`` is ``observe`` with the observation noise of ``make_robust`` added. Inputs the agent does not drive are set by
-    ``exogenous`` (a disturbance: zero by default); ``set_inputs`` maps the scaled action onto the plant's
-    inputs. ``label`` names the task in messages ("cartpole balance"; the class name outside
-    ``checked_task``)."""
+    ``get_observation`` is ``observe`` with the observation noise of ``make_robust`` added. Inputs the
+    agent does not drive are set by ``exogenous`` (a disturbance: zero by default); ``set_inputs`` maps
+    the scaled action onto the plant's inputs. ``label`` names the task in messages ("cartpole balance";
+    the class name outside ``checked_task``)."""
 
     actions: tuple[str, ...] = ()
     scale: tuple[float, ...] = ()
@@ -573,6 +573,9 @@ class Task(base.Task):
     # name -> (low, high), each a number or one per entry (-inf/inf for the unbounded ones); observations
     # not named are unbounded. dynmodels.gym builds its Box spaces from them.
     bounds: dict[str, tuple] = {}
+    # The observations' units (an ``obs_noise`` is in them): name -> one unit for every entry, or one per
+    # entry; ``state`` (the book state) has the plant's own (``Plant.conventions``) and needs none here.
+    units: dict[str, str | tuple[str, ...]] = {}
 
     def __init__(self, random=None):
         self.label = _BUILDING.get() or type(self).__name__
@@ -609,6 +612,42 @@ class Task(base.Task):
             noisy = set(observations) if robustness.obs_noise > 0 else set()
         self.robustness, self.nominal = robustness, physics.plant
         self.bounds = {name: b for name, b in type(self).bounds.items() if name not in noisy}
+
+    def observation_units(self, physics) -> dict[str, tuple[str, ...]]:
+        """The unit of every entry of every observation (``units``; ``state``: the plant's conventions).
+
+        Parameters
+        ----------
+        physics : Physics
+            The task's physics.
+
+        Returns
+        -------
+        dict
+            Observation name -> a tuple of units, one per entry.
+
+        Raises
+        ------
+        DynmodelsError
+            An observation whose units the task does not give, or gives for another number of entries.
+
+        Examples
+        --------
+        >>> from dynmodels import suite
+        >>> env = suite.load("pendulum", "swingup")
+        >>> env.task.observation_units(env.physics)
+        {'orientation': ('1', '1'), 'velocity': ('rad/s',)}
+        """
+        out = {}
+        for name, value in self.observe(physics).items():
+            unit = (tuple(physics.plant.conventions[s][0] for s in physics.plant.states) if name == "state"
+                    else self.units.get(name))
+            unit = (unit,) * value.size if isinstance(unit, str) else unit
+            if unit is None or len(unit) != value.size:
+                raise DynmodelsError(f"{self.label}: Task.units must give observation {name!r} one unit or "
+                                     f"{value.size} (one per entry), got {self.units.get(name)!r}")
+            out[name] = tuple(unit)
+        return out
 
     def obs_sigma(self, name: str) -> float:
         """The observation noise's standard deviation on the observation ``name`` (0: none)."""

@@ -30,6 +30,7 @@ class Balance(base.Task):
     every move of the cart); swing-up starts it hanging."""
 
     actions, scale = ("u",), (20.0,)  # the cart force u: 20 N at action +-1
+    units = {"position": ("m", "1", "1"), "velocity": ("m/s", "rad/s")}  # [x, cos theta, sin theta]; [x_dot, theta_dot]
     bounds = {"position": ([-np.inf, -1.0, -1.0], [np.inf, 1.0, 1.0])}  # [x, cos(theta), sin(theta)]
 
     def __init__(self, swing_up, random=None):

@@ -32,6 +32,7 @@ class SpeedRegulation(base.Task):
     the load is not observed) holds omega_0, with phi back at phi_0."""
 
     actions, scale = ("trim",), (2000.0,)  # the trim torque: 2000 N m at action +-1
+    units = {"speed_error": "rad/s", "trim": "N m"}  # omega - omega_0; the action trim, a torque (not an input)
     tolerance, margin = 0.01, 0.02  # the speed band (+-1 % of omega_0) and 2 % beyond it, where reward 0.1
 
     def __init__(self, random=None):

@@ -24,6 +24,7 @@ class Position(base.SetPoint):
     little; reward 1 within 0.01 rad of the target, 0.1 at 0.25 rad beyond."""
 
     actions, scale = ("tau_m",), (0.1,)  # the motor torque: 0.1 N m at action +-1 (table ~1.9 rad/s at most)
+    units = {"target": "rad"}  # of theta_l
     target_range, tolerance, margin = (-2.0, 2.0), 0.01, 0.25
     target_gap = 0.5  # |target| >= this: far beyond the start's drift
     bounds = {"target": target_range}  # the episode draws it from target_range

@@ -23,6 +23,7 @@ class Hold(base.SetPoint):
     spring returns it to 0) scores little; reward 1 within 1 cm of the target, 0.1 at 10 cm beyond."""
 
     actions, scale = ("F",), (50.0,)  # the force F: 50 N at action +-1; holding 0.4 m takes K 0.4 = 40 N
+    units = {"target": "m"}  # of x
     target_range, tolerance, margin = (-0.4, 0.4), 0.01, 0.1
     target_gap = 0.15  # |target| >= this: never within reach of the released spring
     bounds = {"target": target_range}  # the episode draws it from target_range

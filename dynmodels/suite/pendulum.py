@@ -26,6 +26,7 @@ class SwingUp(base.Task):
     """Bring the bob above the hub and hold it there; |u| <= M g l / 3, so it must pump energy in."""
 
     actions = ("u",)
+    units = {"orientation": ("1", "1"), "velocity": "rad/s"}  # [cos theta, sin theta]; theta_dot
     bounds = {"orientation": (-1.0, 1.0)}  # [cos(theta), sin(theta)]
 
     def __init__(self, limit, random=None):

@@ -37,6 +37,7 @@ class RideComfort(base.Task):
     passive suspension is uncomfortable, not so rough that it leaves its travel."""
 
     actions, scale = ("F_a",), (2000.0,)  # the actuator force F_a: 2000 N at action +-1
+    units = {"discomfort": "m/s^2"}  # the running r.m.s. of z_s_ddot
     travel, window = 0.1, 1.0  # m, the suspension's limit; s, ISO 2631-1's running r.m.s. time
     comfortable, uncomfortable = 0.315, 1.6  # m/s^2 r.m.s.: ISO 2631-1's "not uncomfortable", reward 0.1
 

@@ -25,6 +25,7 @@ class Position(base.SetPoint):
     """Drive the two phase voltages (+-12 V) to bring the rotor to a random angle and hold it there."""
 
     actions, scale = ("v_a", "v_b"), (12.0, 12.0)  # the phase voltages: 12 V at action +-1
+    units = {"target": "rad"}  # of theta
     target_range, tolerance, margin = (-np.pi, np.pi), 0.01, 0.5
     bounds = {"target": target_range}  # the episode draws it uniformly from target_range
 

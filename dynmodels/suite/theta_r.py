@@ -23,6 +23,7 @@ class Reach(base.Task):
     """Bring the load to a random point of the upper half-annulus 0.5 <= r <= 1.5 m and hold it."""
 
     actions, scale = ("T_theta", "F_r"), (200.0, 100.0)  # 200 N m and 100 N at action +-1
+    units = {"load": ("m", "m"), "target": ("m", "m")}  # (x, y) in the arm's vertical plane
     bounds = {"target": ([-1.5, 0.0], [1.5, 1.5])}  # a point of the upper half-annulus r <= 1.5 m
 
     def __init__(self, random=None):

@@ -23,6 +23,7 @@ class Position(base.SetPoint):
     so staying put scores little; reward 1 within 5 cm of the target, 0.1 at 25 cm beyond."""
 
     actions, scale = ("u",), (2.0,)  # the push u on cart 1: 2 N at action +-1
+    units = {"target": "m"}  # of x2
     target_range, tolerance, margin = (-1.5, 1.5), 0.05, 0.25
     target_gap = 0.5  # |target| >= this: far beyond the start's drift
     bounds = {"target": target_range}  # the episode draws it from target_range

@@ -27,6 +27,7 @@ class LaneChange(base.Task):
     """Move one lane to the left (or right) at the forward speed v_x, and settle straight in it."""
 
     actions, scale = ("delta_f",), (0.1,)  # the front steer angle: 0.1 rad at action +-1
+    units = {"lane_error": "m"}  # Y - the target lane's centre
 
     def __init__(self, random=None):
         super().__init__(random=random)
