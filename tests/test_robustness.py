@@ -193,3 +193,21 @@ def test_gymnasiums_check_env_passes_with_randomisation_and_noise(domain, task):
             observation = env.step(env.action_space.sample())[0]
             assert env.observation_space.contains(observation)
         assert env.render().shape == (240, 320, 3)
+
+
+def test_the_cart_pole_takes_a_seeded_push_on_the_cart():
+    """``push``: a disturbance force on the cart (N), added to the agent's u, a new level every 0.5 s."""
+    a, b = (suite.load("cartpole", "balance", task_kwargs={"push": 5.0, "random": 0}) for _ in range(2))
+    plain = suite.load("cartpole", "balance", task_kwargs={"random": 0})
+    ea, eb, ep = _episode(a, 120, 0.0), _episode(b, 120, 0.0), _episode(plain, 120, 0.0)
+    assert all(np.array_equal(x[k], y[k]) for x, y in zip(ea, eb) for k in x)
+    assert not np.array_equal(ea[-1]["position"], ep[-1]["position"])
+    assert len(a.task.pushes) == 3 and a.physics.data.ctrl[0] == a.task.pushes[2]  # the action is 0 from t = 1 s
+    task = suite.load("cartpole", "balance", task_kwargs={"push": 5.0, "random": 1}).task
+    levels = np.array([task.disturbance(0.5 * k) for k in range(2000)])
+    assert abs(levels.std() / 5.0 - 1) < 0.1  # 2000 Gaussian levels of standard deviation push (+-3 % 1 sigma)
+
+
+def test_a_bad_push_is_refused_before_the_plant_compiles(no_plant_is_loaded):
+    with pytest.raises(dynmodels.InputError, match=r"cartpole swingup: push must be a finite standard deviation"):
+        suite.load("cartpole", "swingup", task_kwargs={"push": float("nan")})

@@ -303,7 +303,8 @@ def randomized_parameters(plant_class) -> tuple[str, ...]:
     return tuple(p.name for p in plant_class.parameters if p.unit in RANDOMIZED_UNITS)
 
 
-def _sigma(value, field: str, label: str) -> float:
+def check_sigma(value, field: str, label: str) -> float:
+    """A standard deviation (a noise's, a disturbance's): a finite number >= 0, or InputError naming ``field``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not (
             math.isfinite(value) and value >= 0):
         raise InputError(f"{label}: {field} must be a finite standard deviation >= 0, got {value!r}")
@@ -389,10 +390,10 @@ def check_robustness(domain: str, label: str, preset=None, params=None, randomiz
                                      f"outside its range: {err}") from None
         widths[name] = float(width)
     if isinstance(obs_noise, Mapping):
-        obs_noise = {str(k): _sigma(v, f"obs_noise[{k!r}]", label) for k, v in obs_noise.items()}
+        obs_noise = {str(k): check_sigma(v, f"obs_noise[{k!r}]", label) for k, v in obs_noise.items()}
     else:
-        obs_noise = _sigma(obs_noise, "obs_noise", label)
-    return Robustness(widths, obs_noise, _sigma(action_noise, "action_noise", label))
+        obs_noise = check_sigma(obs_noise, "obs_noise", label)
+    return Robustness(widths, obs_noise, check_sigma(action_noise, "action_noise", label))
 
 
 def checked_task(constructor):
@@ -649,7 +650,7 @@ class Task(base.Task):
             out[name] = tuple(unit)
         return out
 
-    def obs_sigma(self, name: str) -> float:
+    def obscheck_sigma(self, name: str) -> float:
         """The observation noise's standard deviation on the observation ``name`` (0: none)."""
         noise = self.robustness.obs_noise
         return float(noise.get(name, 0.0)) if isinstance(noise, Mapping) else float(noise)
@@ -740,7 +741,7 @@ class Task(base.Task):
     def after_step(self, physics):
         super().after_step(physics)  # dm_control's: the reward's colours (it runs at every reset too)
         if self.robustness.obs_noise:  # one draw per observation dm_control returns; specs read none
-            self._noise = {name: self.obs_sigma(name) * self.random.normal(size=np.shape(value))
+            self._noise = {name: self.obscheck_sigma(name) * self.random.normal(size=np.shape(value))
                            for name, value in self.observe(physics).items()}
 
     def get_observation(self, physics):

@@ -27,15 +27,33 @@ class Physics(base.Physics):
 
 class Balance(base.Task):
     """Keep the stick up (within 0.2 rad of the top) and the cart near the middle (friction mu_c opposes
-    every move of the cart); swing-up starts it hanging."""
+    every move of the cart); swing-up starts it hanging. ``push`` > 0: a disturbance force on the cart,
+    added to the agent's u (the book's u is the cart's whole applied force), a new Gaussian level of
+    standard deviation ``push`` newtons every ``push_hold`` seconds, drawn with the task's ``random``."""
 
     actions, scale = ("u",), (20.0,)  # the cart force u: 20 N at action +-1
     units = {"position": ("m", "1", "1"), "velocity": ("m/s", "rad/s")}  # [x, cos theta, sin theta]; [x_dot, theta_dot]
     bounds = {"position": ([-np.inf, -1.0, -1.0], [np.inf, 1.0, 1.0])}  # [x, cos(theta), sin(theta)]
 
-    def __init__(self, swing_up, random=None):
+    push_hold = 0.5  # s, how long each push level is held
+
+    def __init__(self, swing_up, push=0.0, random=None):
         self.swing_up = swing_up
         super().__init__(random=random)
+        self.push, self.pushes = push, []
+
+    def start_episode(self, physics):
+        self.pushes = []
+
+    def disturbance(self, time) -> float:
+        """The push on the cart at ``time`` (N), its levels drawn as the episode reaches them."""
+        k = int(time // self.push_hold)
+        while self.push > 0 and len(self.pushes) <= k:
+            self.pushes.append(self.random.normal(0.0, self.push))
+        return self.pushes[k] if self.push > 0 else 0.0
+
+    def set_inputs(self, physics, values):
+        physics.set_control([values[0] + self.disturbance(physics.data.time)])
 
     def initial_state(self, physics):
         theta = np.pi + self.random.uniform(-0.1, 0.1) if self.swing_up else self.random.uniform(-0.1, 0.1)
@@ -57,16 +75,18 @@ class Balance(base.Task):
 
 @SUITE.add("benchmarking")
 @base.checked_task
-def balance(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
+def balance(time_limit=10.0, random=None, preset=None, params=None, push=0.0, environment_kwargs=None):
+    push = base.check_sigma(push, "push", "cartpole balance")  # before the plant compiles
     plant = dynmodels.load("cartpole", preset, **(params or {}))
-    return base.environment(plant, Physics, Balance(False, random), time_limit, 0.01, environment_kwargs)
+    return base.environment(plant, Physics, Balance(False, push, random), time_limit, 0.01, environment_kwargs)
 
 
 @SUITE.add("benchmarking")
 @base.checked_task
-def swingup(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
+def swingup(time_limit=10.0, random=None, preset=None, params=None, push=0.0, environment_kwargs=None):
+    push = base.check_sigma(push, "push", "cartpole swingup")
     plant = dynmodels.load("cartpole", preset, **(params or {}))
-    return base.environment(plant, Physics, Balance(True, random), time_limit, 0.01, environment_kwargs)
+    return base.environment(plant, Physics, Balance(True, push, random), time_limit, 0.01, environment_kwargs)
 
 
 def baseline(task: str, env) -> Callable:
