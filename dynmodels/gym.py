@@ -54,8 +54,6 @@ a Dict of one Box, ``"observations"``, in dm_control's (not sorted) order.
 
 from __future__ import annotations
 
-import sys
-import threading
 from pathlib import Path
 
 __all__ = ["NAMESPACE", "DynmodelsEnv", "env_id", "tasks", "register", "observation_space"]  # noqa: F822 (__getattr__)
@@ -110,51 +108,15 @@ def register() -> None:
             _register(id=name, entry_point=ENTRY_POINT, kwargs={"plant": plant, "task": task})
 
 
-class _RegisterAfterImport:
-    """A one-shot finder (sys.meta_path's protocol; not importlib.abc's class, whose import costs more
-    than this module): when ``gymnasium.envs.registration`` is imported, the spec the other finders give
-    it gets a loader that runs the module and then ``register`` (the finder removes itself first)."""
-
-    def find_spec(self, fullname, path, target=None):
-        if fullname != REGISTRY:
-            return None
-        with _hook_lock:
-            if self in sys.meta_path:
-                sys.meta_path.remove(self)
-        for finder in sys.meta_path:
-            spec = finder.find_spec(fullname, path, target) if hasattr(finder, "find_spec") else None
-            if spec is not None:
-                if spec.loader is not None and hasattr(spec.loader, "exec_module"):
-                    spec.loader = _ThenRegister(spec.loader)
-                return spec
-        return None
-
-
-class _ThenRegister:
-    """The registry module's own loader, then ``register`` (the loader protocol: create and exec)."""
-
-    def __init__(self, loader):
-        self.loader = loader
-
-    def create_module(self, spec):
-        return self.loader.create_module(spec)
-
-    def exec_module(self, module):
-        self.loader.exec_module(module)
-        register()
-
-
-_hook_lock = threading.Lock()
-
-
 def register_when_gymnasium_is_imported() -> None:
     """Register now if Gymnasium's registry is loaded, else right after it loads (see the docstring)."""
-    if REGISTRY in sys.modules:
-        register()
-        return
-    with _hook_lock:
-        if not any(isinstance(f, _RegisterAfterImport) for f in sys.meta_path):
-            sys.meta_path.insert(0, _RegisterAfterImport())
+    from . import hooks
+
+    hooks.after_import(REGISTRY, _register_module)
+
+
+def _register_module(module) -> None:
+    register()
 
 
 def observation_space(env):
@@ -238,17 +200,18 @@ def _define_env_class():
         ``task_kwargs={"random": s}`` would (the same episode as dm_control's, bit for bit); ``reset()``
         continues the stream.
 
-        ## Randomisation and noise
-
-        ``task_kwargs={"randomize": {param: width} or width, "obs_noise": sigma, "action_noise": sigma}``
-        as for ``dynmodels.suite.load``: the parameters drawn at each reset are ``info["params"]`` (and
-        ``env.unwrapped.environment.task.drawn``); ``reset(seed=s)`` draws the same ones.
-
         ## Episode End
 
         Truncation at the task's time limit (dm_control's discount 1 at the last step: ``truncated=True``;
         the cart-pole's is 10 s, ``environment_kwargs={"time_limit": T}`` changes it). No dynmodels task
         ends early; a dm_control discount of 0 would be ``terminated=True``.
+
+        ## Arguments
+
+        ``task_kwargs`` as for ``dynmodels.suite.load``, the robustness ones included: ``randomize``
+        (``{param: width}`` or one width), ``obs_noise`` and ``action_noise`` (standard deviations). The
+        parameters drawn at each reset are ``info["params"]`` (and ``env.unwrapped.environment.task.drawn``);
+        ``reset(seed=s)`` draws the same ones.
 
         Parameters
         ----------

@@ -862,55 +862,14 @@ class MujocoPlant(Plant):
         return {}
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
-        """Integrate the plant from ``x0`` over ``t_final`` with the input ``u`` held over each step.
-
-        A MuJoCo plant steps its compiled model (RK4 at the MJCF step unless told otherwise) through
-        ``mujoco.rollout`` in C for an open-loop input, or step by step in Python for a feedback law; an
-        OdePlant integrates the book's ODE with scipy (its ``solver``). Before the first step the step is
-        checked against the integrator's stability limit at (x0, u0) (``stable_step``), and again at 8
-        samples along a nonlinear plant's finished run.
-
-        Parameters
-        ----------
-        x0 : array_like, optional
-            The initial state in the book's order, (n,); None: ``x0``. A (B, n) array is a batch of B runs.
-        t_final : float, optional
-            The run's length in seconds, > 0; None: the plant's ``t_final``. When it is not a whole number
-            of steps the last step is shortened, so the run ends exactly at ``t0 + t_final``.
-        u : None, array_like or callable, optional
-            None (zero), a constant vector (m,), an (N, m) array (one row a step of ``grid``), a (B, N, m)
-            array (a batch: one sequence a run), or a feedback law ``u(t, x) -> (m,)`` of the book state
-            (for a batch, vectorised: ``u(t, X) -> (B, m)``), evaluated once per step.
-        dt : float, optional
-            The step in seconds, > 0; None: ``dt``.
-        t0 : float, default 0.0
-            The start time.
-        integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
-            MuJoCo's integrator (MuJoCo plants only); None: the model's own.
-
-        Returns
-        -------
-        Trajectory
-            ``t`` (N+1,), ``x`` (N+1, n), ``u`` (N, m), with a leading batch axis for a batch (each run
-            bit-identical to its single call); ``x[0]`` is the caller's x0 bit for bit.
-
-        Raises
-        ------
-        InputError
-            A bad x0, t_final, u, dt, t0 or integrator (the message names the field and what was
-            expected), or a run whose arrays would exceed the memory cap (``dynmodels.limits``).
-        SimulationError
-            A step beyond the integrator's stability limit (naming the largest stable step), a state
-            that is not finite, or a bound of ``check_run`` broken, with the time and state.
+        """``Plant.simulate`` (the same arguments, returns and errors) in MuJoCo: ``mujoco.rollout`` in C for
+        an open-loop input, a Python loop for a feedback law, the step checked first (``stable_step``).
 
         Examples
         --------
         >>> import dynmodels
-        >>> p = dynmodels.load("pendulum")
-        >>> traj = p.simulate(x0=[1.0, 0.0], t_final=2.0)
-        >>> traj.x.shape, traj.u.shape
-        ((201, 2), (200, 1))
-        >>> closed = p.simulate(x0=[1.0, 0.0], t_final=2.0, u=lambda t, x: [-20 * x[0] - 5 * x[1]])
+        >>> dynmodels.load("pendulum").simulate(x0=[1.0, 0.0], t_final=2.0).x.shape
+        (201, 2)
         """
         return sim.simulate(self, x0, t_final, u, dt, t0, integrator)
 

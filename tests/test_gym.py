@@ -241,5 +241,5 @@ def test_the_env_class_documents_its_spaces_in_gymnasiums_sections():
     doc = dgym.DynmodelsEnv.__doc__
     headings = [line.strip() for line in doc.splitlines() if line.strip().startswith("## ")]
     assert headings == ["## Action Space", "## Observation Space", "## Rewards", "## Starting State",
-                        "## Episode End"]
+                        "## Episode End", "## Arguments"]
     assert "sorted key order" in doc and "flatten=True" in doc and "flatten=True" in dgym.__doc__

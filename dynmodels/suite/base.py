@@ -197,7 +197,7 @@ def task_parameters(constructor) -> tuple[str, ...]:
     >>> from dynmodels import suite
     >>> from dynmodels.suite import base
     >>> base.task_parameters(suite.DOMAINS["cartpole"].SUITE["balance"])
-    ('time_limit', 'random', 'preset', 'params', 'randomize', 'obs_noise', 'action_noise')
+    ('time_limit', 'random', 'preset', 'params', 'push', 'randomize', 'obs_noise', 'action_noise')
     """
     return tuple(n for n in inspect.signature(constructor).parameters if n != "environment_kwargs") \
         + ROBUSTNESS_KWARGS
