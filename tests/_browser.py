@@ -30,6 +30,13 @@ def chromium_path() -> str:
     return done.stdout.strip().splitlines()[-1]
 
 
+def benign_failure(request) -> bool:
+    """A media element's own range request that Chromium cancelled as it buffered (net::ERR_ABORTED on a
+    video, seen on the gallery's 16 videos under load): not a failure of the page; each video's playing is
+    checked on its own."""
+    return request.resource_type == "media" and request.failure == "net::ERR_ABORTED"
+
+
 def launch(playwright, executable: str):
     """A headless Chromium browser of ``playwright`` (sync API)."""
     return playwright.chromium.launch(executable_path=executable, args=LAUNCH_ARGS)

@@ -4,13 +4,13 @@ cannot download its own browsers here). Every video must load and play as H.264 
 rendered with, every image must decode, and nothing may fail or log an error. A full-page screenshot is
 saved in the test's temporary folder (its path is printed: ``pytest -s``)."""
 
-import subprocess
 import time
 from pathlib import Path
 
 import imageio_ffmpeg
 import mediapy
 import pytest
+from _browser import benign_failure, chromium_path, launch
 from playwright.sync_api import sync_playwright
 
 import dynmodels
@@ -19,7 +19,6 @@ from dynmodels.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
 GALLERY = ROOT / "renders"
-INSTALL = ROOT / "scripts" / "install-chromium"
 
 
 def test_the_committed_page_is_what_the_tour_writes():
@@ -69,14 +68,7 @@ def test_the_tour_writes_both_pages_from_the_same_rows(tmp_path):
 
 @pytest.fixture(scope="module")
 def chromium():
-    """Debian's chromium, installed by the project's script where it is missing (a one-time apt-get, about
-    35 s here); the tests skip, saying why, only where it cannot be installed (no apt-get, not root)."""
-    done = subprocess.run(["sh", str(INSTALL)], capture_output=True, text=True, timeout=900)
-    if done.returncode:
-        reason = (done.stderr or done.stdout).strip()
-        print(f"no browser: {reason}")
-        pytest.skip(f"no headless browser could be installed by scripts/install-chromium: {reason}")
-    return done.stdout.strip().splitlines()[-1]
+    return chromium_path()
 
 
 MEASURE = """() => ({
@@ -96,13 +88,13 @@ def test_every_video_loads_with_its_rendered_duration_and_every_image_decodes(ch
     t0 = time.perf_counter()
     errors, failed = [], []
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox", "--disable-dev-shm-usage"])
-        # --no-sandbox: root in a container; --disable-dev-shm-usage: a container's /dev/shm is often 64 MB
+        browser = launch(pw, chromium)
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
             page.on("pageerror", lambda err: errors.append(str(err)))
-            page.on("requestfailed", lambda req: failed.append(f"{req.url}: {req.failure}"))
+            page.on("requestfailed", lambda req: None if benign_failure(req) else
+                    failed.append(f"{req.url}: {req.failure}"))
             page.goto((GALLERY / gallery.PAGE).as_uri(), wait_until="load")
             page.wait_for_function(LOADED, timeout=30_000)
             seen = page.evaluate(MEASURE)

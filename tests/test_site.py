@@ -17,7 +17,7 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 import yaml
-from _browser import chromium_path, launch, serve
+from _browser import benign_failure, chromium_path, launch, serve
 from playwright.sync_api import sync_playwright
 
 import dynmodels
@@ -137,11 +137,8 @@ def test_every_page_loads_and_every_link_video_and_image_works(site):
             page.on("console", lambda msg: log.append(f"console error: {msg.text}")
                     if msg.type == "error" and not msg.text.startswith(HTTP_ERROR) else None)
             page.on("pageerror", lambda err: log.append(f"page error: {err}"))
-            # A media element's own range requests may be cancelled by Chromium as it buffers (ERR_ABORTED on
-            # an .mp4, seen on the gallery page's 16 videos under load): not a failure of the page, and every
-            # video's playing is checked on its own below. Any other failed request is one.
-            page.on("requestfailed", lambda req: None if req.resource_type == "media" and
-                    req.failure == "net::ERR_ABORTED" else log.append(f"failed request: {req.url}: {req.failure}"))
+            page.on("requestfailed", lambda req: None if benign_failure(req) else
+                    log.append(f"failed request: {req.url}: {req.failure}"))
             # a missing file, with its URL (the console's message has none); a page without an icon link
             # (the gallery's) gets the browser's own request for /favicon.ico, which is not the page's
             page.on("response", lambda r: log.append(f"HTTP {r.status}: {r.url}")
