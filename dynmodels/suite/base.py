@@ -275,9 +275,6 @@ class Robustness:
     obs_noise: Mapping[str, float] | float = 0.0
     action_noise: float = 0.0
 
-    def __bool__(self):
-        return bool(self.widths or self.obs_noise or self.action_noise)
-
 
 def randomized_parameters(plant_class) -> tuple[str, ...]:
     """The parameters that ``randomize=<a number>`` draws: every mass, inertia, length, stiffness and
