@@ -38,12 +38,14 @@ lint: $(DEV_STAMP)
 	$(BIN)/ruff check .
 
 # docs/errors.md: the table of bad inputs and their messages, regenerated from tests/test_reliability.py;
-# docs/plants.md: every plant's parameters, presets, cameras and tasks, from the registry (dynmodels.docs);
+# docs/plants.md: every plant's parameters, presets, cameras and tasks, and docs/conventions.md's table of
+# every state's and input's unit, zero and sign, from the registry (dynmodels.docs);
 # then the site (mkdocs.yml) into build/site, every warning an error, the tutorials executed. The two
 # variables silence a plugin's banner about MkDocs 2, which starts with "WARNING" and is no build warning.
 docs: $(DEV_STAMP)
 	DYNMODELS_WRITE_DOCS=1 $(BIN)/python -m pytest -q tests/test_reliability.py -k docs_table
 	$(BIN)/python -m dynmodels.docs docs/plants.md
+	$(BIN)/python -m dynmodels.docs --conventions docs/conventions.md
 	NO_MKDOCS_2_WARNING=1 DISABLE_MKDOCS_2_WARNING=true $(BIN)/python -m mkdocs build --strict
 
 # benchmarks/run.py: simulate against a C mj_step loop, mujoco.rollout and a bare Python loop; import time;

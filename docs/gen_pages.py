@@ -1,10 +1,11 @@
 """The site's generated pages, written at build time by mkdocs-gen-files (mkdocs.yml), so that nothing
 generated can go stale: a page a plant (the registry's facts from ``dynmodels.docs``, its module
-docstring, its video and check plot from renders/), the plants' overview table, the conventions table
-(``dynmodels.docs.conventions_markdown``) and the CLI reference (``dynmodels.cli.reference_markdown``).
+docstring, its video and check plot from renders/), the plants' overview table and the CLI reference
+(``dynmodels.cli.reference_markdown``). The conventions table is committed in docs/conventions.md, so that
+it reads on the repository's web page too (``make docs`` renews it, a test checks it).
 
 A hand-written page with a generated part holds the line ``<!-- generated: NAME -->`` where it goes
-(docs/conventions.md, docs/plants/index.md); this script replaces it in the site's copy.
+(docs/plants/index.md); this script replaces it in the site's copy.
 The files the pages show (renders/, mjcf/) are copied into the site beside them.
 """
 
@@ -141,7 +142,7 @@ def main() -> None:
         with mkdocs_gen_files.open(f"plants/{name}.md", "w") as fh:
             fh.write(plant_page(name))
     fill("plants/index.md", {"plants-table": overview()})
-    fill("conventions.md", {"conventions-table": docs.conventions_markdown()})
+    # docs/conventions.md holds its table already (`make docs` renews it; tests/test_docs.py checks it)
     with mkdocs_gen_files.open("cli.md", "w") as fh:  # the whole page, its title included
         fh.write(cli.reference_markdown())
 

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import inspect
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from .errors import InputError
 from .params import BOOK, RANGES
 from .plant import MujocoPlant, OdePlant
 from .plants import plant_class, registry
@@ -340,14 +342,34 @@ def write(path) -> str:
     return page
 
 
+CONVENTIONS_START, CONVENTIONS_END = "<!-- generated: conventions-table -->", "<!-- end generated -->"
+
+
+def with_conventions(page: str) -> str:
+    """``page`` (docs/conventions.md) with ``conventions_markdown()`` between its two marker lines."""
+    if CONVENTIONS_START not in page or CONVENTIONS_END not in page:
+        raise InputError(f"the conventions page must hold the lines {CONVENTIONS_START!r} and {CONVENTIONS_END!r}")
+    head, rest = page.split(CONVENTIONS_START, 1)
+    tail = rest.split(CONVENTIONS_END, 1)[1]
+    return f"{head}{CONVENTIONS_START}\n{conventions_markdown().strip()}\n{CONVENTIONS_END}{tail}"
+
+
 def main(argv=None) -> int:
-    """``python -m dynmodels.docs PATH``: write the page (``make docs``: docs/plants.md)."""
+    """``python -m dynmodels.docs PATH``: write the page (``make docs``: docs/plants.md);
+    ``python -m dynmodels.docs --conventions PATH``: renew the conventions table in PATH."""
+    from .trajectory import write_atomic
+
     argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 1:
-        print("usage: python -m dynmodels.docs PATH   (make docs: docs/plants.md)", file=sys.stderr)
+    if len(argv) == 2 and argv[0] == "--conventions":
+        page = with_conventions(Path(argv[1]).read_text())
+        write_atomic(argv[1], lambda fh: fh.write(page.encode()), field="docs page")
+    elif len(argv) == 1 and not argv[0].startswith("-"):
+        write(argv[0])
+    else:
+        print("usage: python -m dynmodels.docs PATH   (make docs: docs/plants.md)\n"
+              "       python -m dynmodels.docs --conventions PATH   (make docs: docs/conventions.md)", file=sys.stderr)
         return 2
-    write(argv[0])
-    print(f"wrote {argv[0]}")
+    print(f"wrote {argv[-1]}")
     return 0
 
 

@@ -154,3 +154,10 @@ def test_the_front_pages_link_only_to_files_that_exist():
 
 def test_the_readme_is_a_front_page():
     assert len(_readme().splitlines()) <= 150
+
+
+def test_the_conventions_page_holds_the_registrys_table():
+    page = (ROOT / "docs" / "conventions.md").read_text()
+    assert page == docs.with_conventions(page), ("docs/conventions.md's table is stale: run `make docs` "
+                                                 "(python -m dynmodels.docs --conventions docs/conventions.md)")
+    assert docs.main(["--conventions"]) == 2
