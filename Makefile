@@ -65,7 +65,7 @@ install-check: $(DEV_STAMP)
 	cd build && install-check/bin/dynmodels --version && install-check/bin/dynmodels list \
 	  && install-check/bin/dynmodels check pendulum stepper
 	build/install-check/bin/python -c "import importlib.util as u, sys; extra = [m for m in ('ray', 'playwright', \
-	  'hypothesis', 'ruff', 'pytest', 'mkdocs') if u.find_spec(m)]; sys.exit(extra and f'the runtime pulled {extra}')"
+	  'hypothesis', 'ruff', 'pytest', 'mkdocs') if u.find_spec(m)]; sys.exit(f'the runtime pulled {extra}' if extra else 0)"
 	du -sh build/install-check
 
 clean:
