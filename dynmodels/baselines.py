@@ -179,14 +179,28 @@ def evaluate(plant: str, task: str, which: str = "baseline", seeds=SEEDS, random
     return Score(plant, task, which, float(np.mean(means)), float(np.std(means)), len(means), float(randomize))
 
 
-def compare(tasks=None, seeds=SEEDS, randomize: float = 0.0) -> list[Score]:
+def _evaluate_job(job) -> Score:
+    return evaluate(*job)
+
+
+def compare(tasks=None, seeds=SEEDS, randomize: float = 0.0, processes: int = 1) -> list[Score]:
     """Every policy of POLICIES on every task (default: all of dynmodels.suite.ALL_TASKS), on the nominal
-    plant and, with ``randomize``, again with every mass, length, stiffness and damping drawn +-width."""
+    plant and, with ``randomize``, again with every mass, length, stiffness and damping drawn +-width.
+    ``processes`` > 1: the evaluations spread over that many fresh processes (each is deterministic, so the
+    scores are the same bit for bit)."""
     from . import suite
 
     widths = (0.0, randomize) if randomize else (0.0,)
-    return [evaluate(d, t, which, seeds, w) for d, t in (tasks or suite.ALL_TASKS) for w in widths
+    jobs = [(d, t, which, tuple(seeds), w) for d, t in (tasks or suite.ALL_TASKS) for w in widths
             for which in POLICIES]
+    if processes <= 1:
+        return [_evaluate_job(job) for job in jobs]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # spawn: a forked child of a process holding MuJoCo's thread pool and a GL context is not safe
+    with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return list(pool.map(_evaluate_job, jobs))
 
 
 def as_dicts(scores: list[Score]) -> list[dict]:

@@ -25,3 +25,20 @@ def name(request):
 def mujoco_name(request):
     """Every plant simulated by MuJoCo."""
     return request.param
+
+
+@pytest.fixture(scope="session")
+def site(tmp_path_factory):
+    """The documentation site, built once per session with mkdocs.yml as `make docs` builds it (the tutorial
+    notebooks executed): (folder, the finished build process, files the build left in docs/tutorials)."""
+    from pathlib import Path
+
+    from _site import build
+
+    root = Path(__file__).resolve().parents[1]
+    tutorials = root / "docs" / "tutorials"
+    before = {p.name for p in tutorials.iterdir()}
+    folder = tmp_path_factory.mktemp("site")
+    done, seconds = build(root / "mkdocs.yml", folder)
+    print(f"\nmkdocs build --strict: {seconds:.1f} s, exit status {done.returncode}")
+    return folder, done, sorted({p.name for p in tutorials.iterdir()} - before)

@@ -19,8 +19,15 @@ DOCS = Path(__file__).resolve().parents[1] / "docs" / "environments.md"
 
 
 @functools.cache
+def _scores() -> dict:
+    """Every score of the documented table, once a session, on both cores (the scores are the same bit for
+    bit in any process: compare's own test below)."""
+    scores = baselines.compare(randomize=RANDOMIZE, processes=2)
+    return {(s.plant, s.task, s.policy, s.randomize): s for s in scores}
+
+
 def _score(domain, task, which, randomize=0.0):
-    return baselines.evaluate(domain, task, which, randomize=randomize)
+    return _scores()[domain, task, which, randomize]
 
 
 @pytest.mark.parametrize("domain, task", suite.ALL_TASKS, ids=[f"{d}-{t}" for d, t in suite.ALL_TASKS])
@@ -50,3 +57,9 @@ def test_the_documented_table_is_what_the_baselines_score_now():
     for s in scores:
         if s.randomize and s.policy == "baseline":
             assert s.mean > 0, f"{s.plant} {s.task}: the baseline scores nothing on the randomised plants"
+
+
+def test_scores_are_the_same_in_other_processes():
+    one = baselines.compare([("mass_spring_damper", "hold")], seeds=(0, 1), randomize=RANDOMIZE)
+    two = baselines.compare([("mass_spring_damper", "hold")], seeds=(0, 1), randomize=RANDOMIZE, processes=2)
+    assert one == two and len(one) == 6

@@ -7,58 +7,22 @@ decoding. The build and the browser pass print how long they took (``pytest -s``
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
-import sys
 import time
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
-import pytest
 import yaml
 from _browser import benign_failure, chromium_path, launch, serve
+from _site import build, warnings
 from playwright.sync_api import sync_playwright
 
 import dynmodels
 from dynmodels import cli, docs
 
 ROOT = Path(__file__).resolve().parents[1]
-# Plugins print a banner about MkDocs 2 that starts with "WARNING" (it is not a build warning); these turn it off.
-QUIET = {"NO_MKDOCS_2_WARNING": "1", "DISABLE_MKDOCS_2_WARNING": "true"}
-# Lines with WARNING that do not come from MkDocs and that no page can avoid, each with why:
-NOT_MKDOCS = (
-    # ipykernel 7, the kernel nbclient starts to execute a notebook, on its 127.0.0.1 TCP sockets
-    re.compile(r"^\[IPKernelApp\] WARNING \| Kernel is running over TCP without encryption\."),
-    # nbconvert's HTML exporter: its templates give a cell's image output (a matplotlib figure) no alt text
-    re.compile(r"^WARNING:traitlets:Alternative text is missing on \d+ image\(s\)\.$"),
-)
-
-
-def build(config: Path, site: Path, timeout: float = 1800) -> tuple[subprocess.CompletedProcess, float]:
-    t0 = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", str(config),
-                           "--site-dir", str(site)], cwd=config.parent, capture_output=True, text=True,
-                          timeout=timeout, env={**os.environ, **QUIET})
-    return done, time.perf_counter() - t0
-
-
-def warnings(output: str) -> list[str]:
-    return [line for line in output.splitlines()
-            if "WARNING" in line and not any(p.search(line) for p in NOT_MKDOCS)]
-
-
-@pytest.fixture(scope="session")
-def site(tmp_path_factory):
-    """The site, built once per session with mkdocs.yml as `make docs` builds it (notebooks executed)."""
-    folder = tmp_path_factory.mktemp("site")
-    done, seconds = build(ROOT / "mkdocs.yml", folder)
-    print(f"\nmkdocs build --strict: {seconds:.1f} s, exit status {done.returncode}")
-    return folder, done
-
-
 def test_the_site_builds_strict_without_a_warning(site):
-    folder, done = site
+    folder, done, _ = site
     output = done.stdout + done.stderr
     assert done.returncode == 0, f"mkdocs build --strict failed:\n{output[-6000:]}"
     assert not warnings(output), "\n".join(warnings(output))
@@ -72,7 +36,7 @@ def test_the_site_builds_strict_without_a_warning(site):
 
 
 def test_the_generated_pages_are_the_registry_and_the_cli(site):
-    folder, _ = site
+    folder, _, _ = site
     for name in dynmodels.names():
         page = (folder / "plants" / f"{name}.html").read_text()
         assert f'<video src="../renders/{name}.mp4"' in page and (folder / "renders" / f"{name}.mp4").is_file()
@@ -88,7 +52,7 @@ def test_the_generated_pages_are_the_registry_and_the_cli(site):
 
 
 def test_contributing_and_changelog_are_included_whole(site):
-    folder, _ = site
+    folder, _, _ = site
     for page, source in (("contributing.html", "CONTRIBUTING.md"), ("changelog.html", "CHANGELOG.md")):
         # required: the page includes it whole (pymdownx.snippets with check_paths: a missing file fails the
         # build; docs/gen_pages.py tolerates a missing CHANGELOG.md only until it is first written)
@@ -100,7 +64,7 @@ def test_contributing_and_changelog_are_included_whole(site):
 
 def test_no_page_references_another_host_for_what_it_loads(site):
     """Scripts, styles, fonts, images and videos all come from the site itself: it works offline."""
-    folder, _ = site
+    folder, _, _ = site
     remote = re.compile(r"<(?:script|link|img|video|source|iframe)\b[^>]*\b(?:src|href)=[\"']?(?:https?:)?//",
                         re.IGNORECASE)
     offenders = [p.relative_to(folder).as_posix() for p in folder.rglob("*.html") if remote.search(p.read_text())]
@@ -123,7 +87,7 @@ HTTP_ERROR = "Failed to load resource: the server responded with a status of"  #
 
 
 def test_every_page_loads_and_every_link_video_and_image_works(site):
-    folder, done = site
+    folder, done, _ = site
     assert done.returncode == 0, "the site did not build"
     executable = chromium_path()
     pages = sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*.html"))

@@ -1,19 +1,19 @@
-"""The tutorials (docs/tutorials/*.ipynb) run from top to bottom without an error, as the docs build
-(mkdocs-jupyter, execute: true, allow_errors: false) runs them, and are stored without outputs, so that
-their diffs stay readable. Each starts with a Markdown title. Every test's name holds "tutorial":
-``pytest -k "not tutorial"`` leaves them out (they take about two minutes on 2 cores)."""
+"""The tutorials (docs/tutorials/*.ipynb) run from top to bottom without an error and show their results:
+the docs build (mkdocs-jupyter, execute: true, allow_errors: false: a cell's error fails it) executes them
+once a session (the ``site`` fixture of conftest.py, which tests/test_site.py opens in Chromium too), and
+each executed page's printed output must hold its headline numbers. They are stored without outputs, so
+that their diffs stay readable, and each starts with a Markdown title."""
 
+import html
 import re
 from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 TUTORIALS = Path(__file__).resolve().parent.parent / "docs" / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("*.ipynb"))
 EXPECTED = {"lqr_cartpole", "quarter_car_exercise_1_5", "rl_cartpole", "sweep", "governor"}
-CELL_TIMEOUT = 300  # s: the longest cell (the RL training) takes about 45 s on a quiet 2-core machine
 
 
 def _ids(paths):
@@ -39,16 +39,11 @@ def test_tutorial_is_stored_without_outputs_and_opens_with_a_title(path):
     assert nb.metadata["kernelspec"]["name"] == "python3"
 
 
-def _text(nb) -> str:
-    """Every stream and text/plain output of an executed notebook, in order."""
-    out = []
-    for cell in nb.cells:
-        for o in cell.get("outputs", []):
-            if o.output_type == "stream":
-                out.append(o.text)
-            elif o.output_type == "error":
-                out.append(f"{o.ename}: {o.evalue}")
-    return "\n".join(out)
+def _outputs(page: str) -> str:
+    """The printed output of an executed notebook's page: the text of its output areas' <pre> blocks (not the
+    cells' source), tags removed, entities unescaped."""
+    blocks = re.findall(r'<div class="[^"]*\bjp-OutputArea-output\b[^"]*"[^>]*>\s*<pre>(.*?)</pre>', page, re.DOTALL)
+    return "\n".join(html.unescape(re.sub(r"<[^>]+>", "", b)) for b in blocks)
 
 
 def _number(pattern: str, text: str) -> float:
@@ -93,14 +88,10 @@ SHOWS = {"lqr_cartpole": _lqr, "quarter_car_exercise_1_5": _quarter_car, "rl_car
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_tutorial_executes_without_an_error_and_shows_its_result(path, tmp_path):
-    nb = nbformat.read(path, as_version=4)
-    # the working directory is a fresh one: a tutorial may write only there or to a temporary directory
-    client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", allow_errors=False,
-                            resources={"metadata": {"path": str(tmp_path)}})
-    client.execute()  # raises CellExecutionError, naming the cell, on the first error
-    code = [c for c in nb.cells if c.cell_type == "code"]
-    assert all(c.execution_count for c in code)
-    assert not any(o.output_type == "error" for c in code for o in c.outputs)
-    SHOWS[path.stem](_text(nb))
-    assert sorted(p.name for p in tmp_path.iterdir()) == []  # nothing left in the working directory
+def test_tutorial_executes_without_an_error_and_shows_its_result(path, site):
+    folder, done, left = site
+    assert done.returncode == 0, f"the docs build (which executes the tutorials) failed:\n{done.stderr[-4000:]}"
+    page = (folder / "tutorials" / f"{path.stem}.html").read_text()
+    assert "Traceback (most recent call last)" not in page and "jp-OutputArea-output" in page
+    SHOWS[path.stem](_outputs(page))
+    assert left == []  # a tutorial writes only to a temporary directory, never beside itself
