@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import sim
+from dynmodels import mjwarn, sim
 from dynmodels.errors import InputError, SimulationError
 from dynmodels.inputs import step_count, time_grid
 
@@ -186,19 +186,21 @@ def test_the_timer_pointer_is_put_back_after_a_run_that_raises(u, error):
 
 def _first_warning(plant, u_rows, t):
     """(step, its starting book state, the warning text as the per-kind scan names it) of a fresh-MjData
-    step-by-step run."""
+    step-by-step run. MuJoCo's warning is captured (dynmodels.mjwarn), as dynmodels' own runs capture it, so
+    this reference run writes no MUJOCO_LOG.TXT into the working directory."""
     m = plant.model
     d = mujoco.MjData(m)
     d.time = t[0]
     x = plant.x0
     sim.set_state(plant, d, x, u_rows[0])
-    for k in range(len(t) - 1):
-        d.ctrl[:] = u_rows[k]
-        mujoco.mj_step(m, d)
-        for kind in mujoco.mjtWarning.__members__.values():
-            if kind != mujoco.mjtWarning.mjNWARNING and d.warning[kind].number:
-                return k, x, f"{kind.name} (index {d.warning[kind].lastinfo})"
-        x = plant.from_mujoco(d.qpos, d.qvel, d.act)
+    with mjwarn.capture():
+        for k in range(len(t) - 1):
+            d.ctrl[:] = u_rows[k]
+            mujoco.mj_step(m, d)
+            for kind in mujoco.mjtWarning.__members__.values():
+                if kind != mujoco.mjtWarning.mjNWARNING and d.warning[kind].number:
+                    return k, x, f"{kind.name} (index {d.warning[kind].lastinfo})"
+            x = plant.from_mujoco(d.qpos, d.qvel, d.act)
     raise AssertionError("no warning")
 
 
