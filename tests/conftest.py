@@ -27,6 +27,14 @@ def mujoco_name(request):
     return request.param
 
 
+@pytest.fixture
+def no_plant_is_loaded(monkeypatch):
+    """Argument checks come first: loading a plant (compiling its model) fails the test."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a plant was loaded before the arguments were checked")
+    monkeypatch.setattr(dynmodels, "load", refuse)
+
+
 @pytest.fixture(scope="session")
 def site(tmp_path_factory):
     """The documentation site, built once per session with mkdocs.yml as `make docs` builds it (the tutorial

@@ -116,13 +116,6 @@ def test_action_noise_is_in_the_actions_units_before_the_clip():
         assert env.physics.data.ctrl[0] <= scale  # clipped after the noise
 
 
-@pytest.fixture
-def no_plant_is_loaded(monkeypatch):
-    def refuse(*args, **kwargs):
-        raise AssertionError("a plant was loaded before the arguments were checked")
-    monkeypatch.setattr(dynmodels, "load", refuse)
-
-
 @pytest.mark.parametrize("domain, kwargs, error, message", [
     ("pendulum", {"randomize": {"Mx": 0.2}}, dynmodels.ParameterError,
      r"pendulum swingup: randomize names an unknown parameter 'Mx' \(did you mean 'M'\?\); valid: M, l, g"),

@@ -149,14 +149,6 @@ def test_unknown_domain_names_the_closest_and_every_domain():
     assert issubclass(dynmodels.UnknownPlantError, dynmodels.DynmodelsError)
 
 
-@pytest.fixture
-def no_plant_is_loaded(monkeypatch):
-    """Argument checks come first: loading a plant (compiling its model) fails the test."""
-    def refuse(*args, **kwargs):
-        raise AssertionError("a plant was loaded before the arguments were checked")
-    monkeypatch.setattr(dynmodels, "load", refuse)
-
-
 @pytest.mark.parametrize("kwargs, message", [
     ({"seed": 0}, r"pendulum swingup: unknown task_kwargs key 'seed'; valid: time_limit, random, preset, params, "
      r"randomize, obs_noise, action_noise$"),
