@@ -19,8 +19,9 @@ import sys
 
 from . import check, docs, limits, load, names
 from .errors import DynmodelsError, InputError
+from .files import check_output
 from .plants import plant_class
-from .trajectory import check_output, estimate_bytes
+from .trajectory import estimate_bytes
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT  # 130, as a shell reports a command stopped by Ctrl-C
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143

@@ -335,7 +335,7 @@ def conventions_markdown(names=None) -> str:
 
 def write(path) -> str:
     """Write ``markdown()`` to ``path`` (whole or not at all); returns the text."""
-    from .trajectory import write_atomic
+    from .files import write_atomic
 
     page = markdown()
     write_atomic(path, lambda fh: fh.write(page.encode()), field="docs page")
@@ -357,7 +357,7 @@ def with_conventions(page: str) -> str:
 def main(argv=None) -> int:
     """``python -m dynmodels.docs PATH``: write the page (``make docs``: docs/plants.md);
     ``python -m dynmodels.docs --conventions PATH``: renew the conventions table in PATH."""
-    from .trajectory import write_atomic
+    from .files import write_atomic
 
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) == 2 and argv[0] == "--conventions":

@@ -15,8 +15,8 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .errors import DynmodelsError, InputError
+from .files import write_atomic
 from .plants import plant_class, registry
-from .trajectory import write_atomic
 
 PAGE = "index.html"
 TITLE = "dynmodels gallery"

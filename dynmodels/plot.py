@@ -22,8 +22,9 @@ from matplotlib.figure import Figure
 
 from .checkspec import spec
 from .errors import InputError
+from .files import check_output, write_atomic
 from .plant import MujocoPlant, OdePlant, Plant
-from .trajectory import Trajectory, check_output, write_atomic
+from .trajectory import Trajectory
 
 DPI = 100
 ERROR_FLOOR = 1e-17  # |error| below this (exact zeros: a state copied from x0) is drawn at the floor

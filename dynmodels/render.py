@@ -21,10 +21,10 @@ import numpy as np
 
 from . import limits, mjwarn
 from .errors import DynmodelsError, InputError, SimulationError
+from .files import atomic_path, check_output
 from .inputs import prepare
 from .plant import MujocoPlant
 from .sim import check_step, set_state, step
-from .trajectory import atomic_path, check_output
 
 SUFFIXES = (".mp4", ".gif")
 

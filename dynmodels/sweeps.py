@@ -53,11 +53,11 @@ import numpy as np
 
 from . import limits, sim
 from .errors import DynmodelsError, InputError, OutputError, ParameterError, SimulationError
+from .files import atomic_path, check_output
 from .inputs import is_batch, prepare, prepare_batch
 from .params import closest, resolve
 from .plant import MujocoPlant
 from .plants import plant_class
-from .trajectory import atomic_path, check_output
 
 ENGINES = ("local", "ray")
 SUFFIXES = (".nc",)

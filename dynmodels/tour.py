@@ -19,9 +19,9 @@ import mediapy
 from . import check, docs, gallery, load, names, plot, render
 from .checkspec import spec
 from .errors import InputError, OutputError, UnknownPlantError
+from .files import atomic_path, check_folder, write_atomic
 from .plant import MujocoPlant
 from .plants import plant_class, registry
-from .trajectory import atomic_path, check_folder, write_atomic
 
 PAGE = "README.md"
 PREAMBLE = ("# dynmodels gallery", "",

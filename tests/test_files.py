@@ -16,7 +16,8 @@ import pytest
 
 import dynmodels
 from dynmodels import InputError, Trajectory, cli, mjwarn, plot, render, tour
-from dynmodels.trajectory import OutputError, atomic_path, check_folder, check_output, write_atomic
+from dynmodels.errors import OutputError
+from dynmodels.files import atomic_path, check_folder, check_output, write_atomic
 
 EXE = os.path.join(os.path.dirname(sys.executable), "dynmodels")
 PENDULUM_XML = """<mujoco><worldbody><body><joint name="h" type="hinge" axis="0 1 0"/>

@@ -14,7 +14,8 @@ import pytest
 
 import dynmodels
 from dynmodels import InputError, Trajectory
-from dynmodels.trajectory import sidecar_path, write_atomic
+from dynmodels.files import write_atomic
+from dynmodels.trajectory import sidecar_path
 
 
 def _same(a, b) -> bool:
