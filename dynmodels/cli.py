@@ -172,21 +172,13 @@ def _demo(plant, seconds, x0=None):
     x0 = cs.x0() if x0 is None else x0
     return x0, cs.input(plant.grid(seconds)) if plant.inputs else None
 
-def _interactive(stream) -> bool:
-    """Whether ``stream`` is a terminal that a person watches (a pipe, a file or a test's capture is not)."""
-    try:
-        return stream.isatty()
-    except (AttributeError, ValueError, OSError):  # no isatty, or closed
-        return False
-
-
 def _render_progress(what: str, stream=None):
     """The render's progress callable (done, total): dynmodels.render's bar where stderr is a terminal;
     elsewhere (a pipe, a log) one short line when done, instead of a carriage-return frame per video frame."""
-    from . import render
+    from . import render, sweeps
 
     stream = sys.stderr if stream is None else stream
-    if _interactive(stream):
+    if sweeps.watched(stream):
         return render.progress_bar(stream)
 
     def done_line(done, total):
@@ -275,15 +267,10 @@ def cmd_baselines(args) -> int:
     tasks = suite.ALL_TASKS if args.tasks is None else baselines.select(args.tasks, "--tasks")
     if args.seeds < 1:
         raise InputError(f"--seeds must be a whole number >= 1 (episodes per policy), got {args.seeds}")
-    seeds = range(args.seeds)
-    widths = (0.0,)
-    if args.randomize is not None:
-        widths = (0.0, _positive(args.randomize, "--randomize"))
+    randomize = 0.0 if args.randomize is None else _positive(args.randomize, "--randomize")
     scores = []
-    for d, t in tasks:
-        for width in widths:
-            for which in baselines.POLICIES:
-                scores.append(baselines.evaluate(d, t, which, seeds, width))
+    for d, t in tasks:  # a task at a time, so that stderr says how far it is
+        scores += baselines.compare([(d, t)], range(args.seeds), randomize)
         if not args.json:
             print(f"{baselines.task_name(d, t)}: done", file=sys.stderr)
     print(json.dumps(baselines.as_dicts(scores), indent=2) if args.json else baselines.table(scores))

@@ -305,10 +305,10 @@ def _local_engine(job, chunks, progress):
 
 # --- the sweep ------------------------------------------------------------------------------------------
 
-def _watched(stream) -> bool:
+def watched(stream) -> bool:
     """Whether a person watches the progress: a Jupyter kernel (tqdm.auto draws its notebook bar, or its
     text bar where ipywidgets is missing, which the notebook shows), or ``stream`` a terminal. A pipe or a
-    log file is not: there a bar is a flood of carriage-return frames."""
+    log file is not: there a bar is a flood of carriage-return frames. The CLI's render progress asks it too."""
     if "ipykernel.zmqshell" in sys.modules:  # the test tqdm.autonotebook makes
         return True
     try:
@@ -319,14 +319,14 @@ def _watched(stream) -> bool:
 
 class _Progress:
     """The sweep's progress: ``update(n)`` after each chunk of n points, ``close()`` at the end. A tqdm.auto
-    bar (the notebook widget in Jupyter) where a person watches (``_watched``); elsewhere no bar and, once
+    bar (the notebook widget in Jupyter) where a person watches (``watched``); elsewhere no bar and, once
     the sweep is done, one line on stderr. ``show`` False: nothing at all."""
 
     def __init__(self, total: int, desc: str, show: bool):
         from tqdm.auto import tqdm
 
         self.total, self.desc, self.done = total, desc, 0
-        self.line = show and not _watched(sys.stderr)
+        self.line = show and not watched(sys.stderr)
         self.bar = tqdm(total=total, unit="point", desc=desc, disable=not show or self.line, file=sys.stderr,
                         leave=True)
 

@@ -600,16 +600,12 @@ class Task(base.Task):
             ``obs_noise`` names an observation the task does not have.
         """
         observations = list(self.observe(physics))
-        if isinstance(robustness.obs_noise, Mapping):
-            for name in robustness.obs_noise:
-                if name not in observations:
-                    raise InputError(f"{self.label}: obs_noise names {name!r}, not an observation"
-                                     f"{_choices(name, observations)}")
-            noisy = {name for name, sigma in robustness.obs_noise.items() if sigma > 0}
-        else:
-            noisy = set(observations) if robustness.obs_noise > 0 else set()
+        for name in robustness.obs_noise if isinstance(robustness.obs_noise, Mapping) else ():
+            if name not in observations:
+                raise InputError(f"{self.label}: obs_noise names {name!r}, not an observation"
+                                 f"{_choices(name, observations)}")
         self.robustness, self.nominal = robustness, physics.plant
-        self.bounds = {name: b for name, b in type(self).bounds.items() if name not in noisy}
+        self.bounds = {name: b for name, b in type(self).bounds.items() if not self.obs_sigma(name) > 0}
 
     def observation_units(self, physics) -> dict[str, tuple[str, ...]]:
         """The unit of every entry of every observation (``units``; ``state``: the plant's conventions).
@@ -647,7 +643,7 @@ class Task(base.Task):
             out[name] = tuple(unit)
         return out
 
-    def obscheck_sigma(self, name: str) -> float:
+    def obs_sigma(self, name: str) -> float:
         """The observation noise's standard deviation on the observation ``name`` (0: none)."""
         noise = self.robustness.obs_noise
         return float(noise.get(name, 0.0)) if isinstance(noise, Mapping) else float(noise)
@@ -738,7 +734,7 @@ class Task(base.Task):
     def after_step(self, physics):
         super().after_step(physics)  # dm_control's: the reward's colours (it runs at every reset too)
         if self.robustness.obs_noise:  # one draw per observation dm_control returns; specs read none
-            self._noise = {name: self.obscheck_sigma(name) * self.random.normal(size=np.shape(value))
+            self._noise = {name: self.obs_sigma(name) * self.random.normal(size=np.shape(value))
                            for name, value in self.observe(physics).items()}
 
     def get_observation(self, physics):
