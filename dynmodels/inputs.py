@@ -89,7 +89,38 @@ def state_vector(x, names: tuple[str, ...], field: str = "x0", kind: str = "stat
     return arr
 
 
-def _input_values(value, shape: tuple[int, ...], names: tuple[str, ...], field: str) -> np.ndarray:
+def input_values(value, shape: tuple[int, ...], names: tuple[str, ...], field: str) -> np.ndarray:
+    """``value`` as a finite float array of ``shape`` for the inputs ``names``: the check of every input a
+    run holds (a constant, an array, a feedback law's value).
+
+    Parameters
+    ----------
+    value : array_like
+        The input values.
+    shape : tuple of int
+        The shape they must have: (m,), (N, m), (B, m) or (B, N, m), m = len(names).
+    names : tuple of str
+        The plant's inputs, named in the messages.
+    field : str
+        What the messages call ``value`` ("u (array)", "u(t, x) at t = 0.5 s").
+
+    Returns
+    -------
+    numpy.ndarray
+        A new float64 array of ``shape``.
+
+    Raises
+    ------
+    InputError
+        ``value`` is not numbers, has another shape, or holds a value that is not finite (named, with its
+        step for an (N, m) array).
+
+    Examples
+    --------
+    >>> from dynmodels.inputs import input_values
+    >>> input_values([1, 2], (2,), ("F", "tau"), "u")
+    array([1., 2.])
+    """
     arr = _float_array(value, field, f"numbers of shape {shape} for the inputs {names}")
     if arr.shape != shape:
         raise InputError(f"{field} must have shape {shape} for the inputs {names}, got shape {arr.shape}")
@@ -135,17 +166,17 @@ class HeldInput:
         if m == 1 and arr.ndim == 1 and arr.shape[0] == n_steps and n_steps != 1:
             arr = arr[:, None]  # a plain sequence for a single-input plant
         if arr.ndim <= 1:
-            const = _input_values(np.broadcast_to(arr, (m,)) if arr.ndim == 0 and m == 1 else arr,
+            const = input_values(np.broadcast_to(arr, (m,)) if arr.ndim == 0 and m == 1 else arr,
                                   (m,), names, "u (constant)")
             return cls(names, array=np.tile(const, (n_steps, 1)))
-        return cls(names, array=_input_values(arr, (n_steps, m), names, "u (array)").copy())
+        return cls(names, array=input_values(arr, (n_steps, m), names, "u (array)").copy())
 
     def at(self, k: int, t: float, x: np.ndarray) -> np.ndarray:
         """The input held over step k, which starts at time t in book state x."""
         if self.array is not None:
             return self.array[k]
         value = self.feedback(t, x.copy())
-        return _input_values(value, (len(self.names),), self.names, f"u(t, x) at t = {t:.6g} s")
+        return input_values(value, (len(self.names),), self.names, f"u(t, x) at t = {t:.6g} s")
 
     def first(self) -> np.ndarray:
         """The input of the first step where it is known before the run (zero for feedback)."""
@@ -192,7 +223,7 @@ class BatchInput:
                                "returning (B, m)")
             return cls(names, batch, feedback=u)
         if u is not None and np.ndim(u) == 3:
-            arr = _input_values(u, (batch, n_steps, m), names, "u (batch array)")
+            arr = input_values(u, (batch, n_steps, m), names, "u (batch array)")
             return cls(names, batch, array=np.ascontiguousarray(arr))
         one = HeldInput.build(u, n_steps, names, plant).array  # None, constant or (N, m): the same for each run
         return cls(names, batch, array=np.ascontiguousarray(np.broadcast_to(one, (batch, n_steps, m))))
@@ -202,7 +233,7 @@ class BatchInput:
         if self.array is not None:
             return self.array[:, k]
         value = self.feedback(t, X.copy())
-        return _input_values(value, (self.batch, len(self.names)), self.names, f"u(t, X) at t = {t:.6g} s")
+        return input_values(value, (self.batch, len(self.names)), self.names, f"u(t, X) at t = {t:.6g} s")
 
     def first(self) -> np.ndarray:
         """(B, m): the first step's inputs where known before the run (zero for feedback)."""

@@ -9,7 +9,6 @@ stepping, the reference, linearization, the cross-check) is generic and lives ou
 from __future__ import annotations
 
 import copy
-import threading
 from collections.abc import Mapping
 from typing import ClassVar
 
@@ -649,8 +648,8 @@ class MujocoPlant(Plant):
         super().__init__(preset, **params)
         if self.uses_plugins:
             plugins.load()
-        self._stable_steps: dict = {}  # (dt, integrator, x0, u0) already found stable (dynmodels.sim)
-        self._scratch = threading.local()  # per-thread MjData for derivatives (dynmodels.sim.scratch)
+        # what dynmodels.sim keeps between this plant's runs: per-thread MjData, the steps found stable
+        self.sim_cache = sim.SimCache()
         try:
             self.spec, self.model = self._compile(self.params)
         except ValueError as err:
@@ -860,6 +859,24 @@ class MujocoPlant(Plant):
     def signals(self, qpos, qvel, act) -> dict:
         """Named MuJoCo quantities (..., ) recorded beside the book state (the vehicle's path X, Y)."""
         return {}
+
+    @property
+    def has_signals(self) -> bool:
+        """Whether the plant records MuJoCo signals beside the book state (it defines ``signals``): a
+        feedback run keeps MuJoCo's full state of every step only for such a plant (``dynmodels.sim``).
+
+        Returns
+        -------
+        bool
+            True for the vehicle (its path X, Y).
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").has_signals, dynmodels.load("vehicle").has_signals
+        (False, True)
+        """
+        return type(self).signals is not MujocoPlant.signals
 
     def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
         """``Plant.simulate`` (the same arguments, returns and errors) in MuJoCo: ``mujoco.rollout`` in C for

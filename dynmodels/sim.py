@@ -3,31 +3,9 @@
 Open-loop inputs (None, constant, array) run through ``mujoco.rollout`` in C, never step by step in
 Python; a callable input is feedback and is evaluated once per step in a Python loop.
 
-Speed (issue 10, "zero overhead over MuJoCo"):
-
-* MjData and the rollout object are reused: each plant keeps, per thread, the MjData its runs step (not
-  the derivative scratch of ``scratch``; a run nested in a feedback ``u`` takes a second one), reset with
-  ``mj_resetData`` before every run so that results are bit-identical to a fresh MjData; each thread keeps
-  one ``mujoco.rollout.Rollout`` for single runs (no pool threads: the run is on the calling thread) and
-  one with a pool of ``cores()`` threads for batches (``simulate_many``, the section at the end).
-* The feedback loop checks MuJoCo's warnings per step with one ``np.count_nonzero`` of the live
-  ``data.warning.number`` view (not a look at each warning kind); the warning's name is looked up only
-  when one was raised, so the run still stops at the first step that warned, with the same message.
-* MuJoCo's time callback is off while dynmodels steps. The mujoco Python bindings install a C
-  ``mjcb_time`` (not visible to ``mujoco.get_mjcb_time()`` and not removed by ``set_mjcb_time(None)``)
-  that MuJoCo calls around every stage of every step for its profiling timers: ~2.5 us a step, half of a
-  pendulum step. While a run steps (the rollout; the feedback loop, the feedback function ``u`` included;
-  a shortened last step; a failure's replay) ``stepping_without_timer`` sets libmujoco's global
-  ``mjcb_time`` to NULL, and puts the previous pointer back afterwards, also when the run raises.
-  What is lost: MuJoCo's internal profiling timers (``data.timer[...].duration``) add nothing (read
-  zeros) for every step taken meanwhile, by any mjData of the process in any thread (the pointer is
-  process-global), a ``u(t, x)`` timing its own MuJoCo calls with them included. Nothing in the physics reads the clock:
-  trajectories are bit-identical with and without it. To keep the timer, set the environment variable
-  ``DYNMODELS_KEEP_MJCB_TIME=1`` (read when a run starts) or ``dynmodels.sim.KEEP_MJCB_TIME = True``; a
-  time callback installed with ``mujoco.set_mjcb_time(f)`` is always kept. A lock and a depth counter
-  clear the pointer when the first of concurrent runs starts and restore it when the last one ends, so
-  threads running ``simulate`` at once share the cleared state (the switch as the first one read it),
-  and a ``set_mjcb_time`` call made in another thread during a run is undone when the runs end.
+Runs reuse their MjData and ``mujoco.rollout.Rollout`` objects (per plant and thread: ``SimCache``) and
+switch MuJoCo's time callback off while they step (``stepping_without_timer``); why, what that costs and
+how to keep the callback: benchmarks/README.md, "The timer callback while dynmodels steps".
 """
 
 from __future__ import annotations
@@ -46,7 +24,7 @@ from mujoco import rollout
 
 from . import mjwarn, stability
 from .errors import InputError, SimulationError
-from .inputs import BatchInput, HeldInput, is_batch, prepare, prepare_batch, state_vector, step_count
+from .inputs import BatchInput, HeldInput, input_values, is_batch, prepare, prepare_batch, state_vector, step_count
 from .trajectory import Trajectory
 
 _INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -65,6 +43,75 @@ _timer_slot_cache: list = []  # [c_void_p in libmujoco or None], resolved on fir
 _threads = threading.local()  # .rollout, .pool: this thread's mujoco.rollout.Rollout objects
 
 
+class SimCache:
+    """What ``dynmodels.sim`` keeps for one plant between its runs; a MuJoCo plant creates one and holds it
+    (``MujocoPlant.sim_cache``), and only this module reads or changes it.
+
+    * per thread, MjData of the plant's model, each made once (making one costs ~0.6 ms): the derivative
+      scratch (``scratch``), the idle MjData of its runs (``run_datas``: a run takes one and puts it back,
+      a run nested in a feedback ``u`` takes a second one) and those of the batch pool (``pool_datas``);
+      a model replaced on the plant gets new ones;
+    * ``stable_steps``: the (dt, integrator, x, u) whose step was already found stable (``check_step``),
+      at most ``STABLE_STEPS_KEPT`` of them.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> p = dynmodels.load("pendulum")
+    >>> _ = p.simulate(t_final=0.1)
+    >>> len(p.sim_cache.run_datas(p.model))  # the run's MjData, idle again
+    1
+    """
+
+    STABLE_STEPS_KEPT = 256
+
+    def __init__(self):
+        self.stable_steps: dict = {}
+        self._local = threading.local()
+
+    def _datas(self, kind: str, model) -> list:
+        """This thread's list ``kind`` of MjData of ``model`` (a new, empty one for another model)."""
+        local = self._local
+        entry = getattr(local, kind, None)
+        if entry is None or entry[0] is not model:
+            entry = (model, [])
+            setattr(local, kind, entry)
+        return entry[1]
+
+    def scratch(self, model) -> mujoco.MjData:
+        """This thread's derivative scratch MjData of ``model`` (``mujoco_rhs``, the step checks)."""
+        datas = self._datas("scratch", model)
+        if not datas:
+            datas.append(mujoco.MjData(model))
+        return datas[0]
+
+    def run_datas(self, model) -> list:
+        """This thread's idle MjData of ``model``'s runs, the one used last at the end (``run_data``)."""
+        return self._datas("runs", model)
+
+    def pool_datas(self, model, n: int) -> list:
+        """``n`` MjData of ``model`` for this thread's batch pool (reused; rollout resets what it reads)."""
+        datas = self._datas("pool", model)
+        while len(datas) < n:
+            datas.append(mujoco.MjData(model))
+        return datas[:n]
+
+    def is_stable(self, key) -> bool:
+        """Whether the step ``key`` (dt, integrator, x, u) was already found stable."""
+        return key in self.stable_steps
+
+    def remember_stable(self, key) -> None:
+        """Keep ``key`` as stable (the cache is emptied when it holds more than ``STABLE_STEPS_KEPT``)."""
+        if len(self.stable_steps) > self.STABLE_STEPS_KEPT:
+            self.stable_steps.clear()
+        self.stable_steps[key] = True
+
+
+def is_mujoco_plant(plant) -> bool:
+    """Whether ``plant`` is one this module runs: it holds a ``SimCache`` (a ``MujocoPlant``)."""
+    return isinstance(getattr(plant, "sim_cache", None), SimCache)
+
+
 def _keep_timer() -> bool:
     return bool(KEEP_MJCB_TIME) or os.environ.get("DYNMODELS_KEEP_MJCB_TIME", "").strip() not in ("", "0")
 
@@ -81,13 +128,32 @@ def _find_timer_slot():
             slot = ctypes.c_void_p.in_dll(lib, "mjcb_time")
         except (OSError, ValueError, AttributeError):
             continue
-        if slot.value is None or _code_file(slot.value).startswith(package + os.sep):
+        if slot.value is None or code_file(slot.value).startswith(package + os.sep):
             return slot
     return None
 
 
-def _code_file(address: int) -> str:
-    """The file of the loaded object holding ``address`` (dladdr), '' if unknown."""
+def code_file(address: int) -> str:
+    """The file of the loaded object (a shared library, the executable) holding the code address
+    ``address``, by ``dladdr``; '' where it is not known. ``timer_slot`` asks it whose ``mjcb_time`` is set.
+
+    Parameters
+    ----------
+    address : int
+        A code address (a C function pointer's value).
+
+    Returns
+    -------
+    str
+        The absolute path, or ''.
+
+    Examples
+    --------
+    >>> import ctypes
+    >>> from dynmodels import sim
+    >>> sim.code_file(ctypes.cast(ctypes.CDLL(None).dladdr, ctypes.c_void_p).value) != ""
+    True
+    """
     class DlInfo(ctypes.Structure):
         _fields_ = [("dli_fname", ctypes.c_char_p), ("dli_fbase", ctypes.c_void_p),
                     ("dli_sname", ctypes.c_char_p), ("dli_saddr", ctypes.c_void_p)]
@@ -110,10 +176,23 @@ def timer_slot():
     return _timer_slot_cache[0]
 
 
+def stepping_depth() -> int:
+    """How many ``stepping_without_timer`` blocks are open now, in all threads (0 when no run steps).
+
+    Examples
+    --------
+    >>> from dynmodels import sim
+    >>> sim.stepping_depth()
+    0
+    """
+    return _timer_depth
+
+
 @contextlib.contextmanager
 def stepping_without_timer():
-    """MuJoCo's time callback off for the block (see the module docstring): set to NULL when the first
-    concurrent block opens, the previous pointer put back when the last one closes, also on an error."""
+    """MuJoCo's time callback off for the block (benchmarks/README.md, "The timer callback while
+    dynmodels steps"; ``KEEP_MJCB_TIME`` or ``DYNMODELS_KEEP_MJCB_TIME=1`` keeps it): set to NULL when the
+    first concurrent block opens, the previous pointer put back when the last one closes, also on an error."""
     global _timer_depth, _timer_saved, _timer_cleared
     slot = timer_slot()
     with _timer_lock:
@@ -146,17 +225,14 @@ def _rollout_object() -> rollout.Rollout:
 def run_data(plant, m):
     """An MjData for one run of ``plant`` with model ``m`` (plant.model or a copy of it), reset by
     mj_resetData: this thread's reused one, or a new one where it is in use (a run inside a feedback u)."""
-    local = plant._scratch
-    free = getattr(local, "runs", None)
-    if free is None or getattr(local, "runs_model", None) is not plant.model:
-        free = local.runs = []
-        local.runs_model = plant.model
+    cache = plant.sim_cache
+    free = cache.run_datas(plant.model)
     d = free.pop() if free else mujoco.MjData(plant.model)
     mujoco.mj_resetData(m, d)
     try:
         yield d
     finally:
-        if local.runs is free:
+        if cache.run_datas(plant.model) is free:
             free.append(d)
 
 
@@ -235,11 +311,8 @@ def step_limit(plant, m, x0, u0) -> stability.StepLimit:
 
 
 def scratch(plant) -> mujoco.MjData:
-    """An MjData of the plant's model for this thread, reused (making one costs ~0.6 ms)."""
-    local = plant._scratch
-    if not hasattr(local, "data"):
-        local.data = mujoco.MjData(plant.model)
-    return local.data
+    """An MjData of the plant's model for this thread, reused (making one costs ~0.6 ms; ``SimCache``)."""
+    return plant.sim_cache.scratch(plant.model)
 
 
 # After a run the step is checked again at this many samples along it: a nonlinear plant's modes change
@@ -252,7 +325,8 @@ def check_step(plant, m, x, u, t, before: bool = True) -> None:
     """Refuse a step beyond the integrator's stability limit at the book state x with input u: such a
     run returns numbers that are not the physics (growing or ringing) long before MuJoCo warns."""
     key = (m.opt.timestep, int(m.opt.integrator), x.tobytes(), np.asarray(u, float).tobytes())
-    if key in plant._stable_steps:
+    cache = plant.sim_cache
+    if cache.is_stable(key):
         return
     limit = step_limit(plant, m, x, u)
     dt = float(m.opt.timestep)
@@ -271,9 +345,7 @@ def check_step(plant, m, x, u, t, before: bool = True) -> None:
             f"dt a mode that should not grow grows by {1 + limit.amplification(dt):.4g}x per step. Use "
             f"dt <= {h:.4g} s" + (f" or the integrator {' or '.join(map(repr, others))}" if others else ""),
             float(t), x)
-    if len(plant._stable_steps) > 256:
-        plant._stable_steps.clear()
-    plant._stable_steps[key] = True
+    cache.remember_stable(key)
 
 
 def _recheck_samples(plant, n: int) -> list[int]:
@@ -302,7 +374,7 @@ def _check_steps(plant, m, X, U, times, runs, before, batched, plant_index, thre
         try:
             check_step(plant, m, X[k], U[k], times[k], before)
         except SimulationError as err:
-            raise _run_error(err, int(runs[k]) if batched else None, plant_index) from None
+            raise run_error(err, int(runs[k]) if batched else None, plant_index) from None
 
 
 def _state_text(plant, x) -> str:
@@ -331,12 +403,15 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
             x, u_held, rows = _open_loop(plant, m, d, models, x0, t, held, n_steps, short)
         else:
             x, u_held, rows = _feedback(plant, m, d, models, x0, t, held, n_steps)
-    qpos, qvel, act = _split(m, rows)
     _recheck(plant, m, t, x, u_held)
-    x = plant.check_run(t, x, u_held)
+    return _trajectory(plant, m, dt, t, plant.check_run(t, x, u_held), u_held, rows)
+
+
+def _trajectory(plant, m, dt, t, x, u_held, rows) -> Trajectory:
+    """The Trajectory of a run (or a batch) of ``plant`` in model ``m``: its meta and its MuJoCo signals."""
     return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "mujoco",
                       {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(plant.params),
-                       "preset": plant.preset}, plant.signals(qpos, qvel, act))
+                       "preset": plant.preset}, plant.signals(*state_columns(m, rows)))
 
 
 def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
@@ -358,7 +433,7 @@ def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
         d.ctrl[:] = held.array[-1]
         mujoco.mj_step(models[-1], d)
         mujoco.mj_getState(m, d, rows[-1], _STATE)
-    qpos, qvel, act = _split(m, rows)
+    qpos, qvel, act = state_columns(m, rows)
     x = plant.from_mujoco(qpos, qvel, act)
     x[0] = x0  # from_mujoco(to_mujoco(x0)) may differ from x0 in the last bit: x(t0) is x0 itself
     if np.count_nonzero(d.warning.number) or not np.isfinite(x).all():
@@ -385,7 +460,7 @@ def _feedback(plant, m, d, models, x0, t, held, n_steps):
     set_state(plant, d, x0, np.zeros(m.nu))
     get_state, mj_step, asarray, count = mujoco.mj_getState, mujoco.mj_step, np.asarray, np.count_nonzero
     get_state(m, d, rows[0], _STATE)
-    record = type(plant).signals is not _base_signals()
+    record = plant.has_signals
     qpos, qvel, act, ctrl, warned = d.qpos, d.qvel, d.act, d.ctrl, d.warning.number
     law, from_mujoco, shape = held.feedback, plant.from_mujoco, (nu,)
     x_k = x0.copy()
@@ -419,16 +494,8 @@ def _feedback_failure(plant, held, t, x, u_held, models, k, warning):
     if not finite.all():
         k, warning = int(np.argmin(finite)) - 1, "non-finite state"
     if not np.isfinite(u_held[k]).all():
-        from .inputs import _input_values
-
-        _input_values(u_held[k], (len(held.names),), held.names, f"u(t, x) at t = {t[k]:.6g} s")
+        input_values(u_held[k], (len(held.names),), held.names, f"u(t, x) at t = {t[k]:.6g} s")
     _fail(plant, warning, t[k], x[k], models[k].opt.timestep)
-
-
-def _base_signals():
-    from .plant import MujocoPlant
-
-    return MujocoPlant.signals
 
 
 def step(plant, m, d, held, k, t, x):
@@ -455,8 +522,30 @@ def _replay(plant, models, d, x0, t, held):
                           f"reproduce", t[0], x0)
 
 
-def _split(m, states):
-    """qpos, qvel, act columns of full-physics state rows (..., nstate) (layout: time, qpos, qvel, act, ...)."""
+def state_columns(m, states):
+    """The qpos, qvel and act columns (views) of MuJoCo full-physics state rows of model ``m``.
+
+    Parameters
+    ----------
+    m : mujoco.MjModel
+        The model whose ``mjSTATE_FULLPHYSICS`` rows these are (layout: time, qpos, qvel, act, ...).
+    states : numpy.ndarray
+        Rows (..., nstate), as ``mj_getState`` and ``mujoco.rollout`` write them.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        qpos (..., nq), qvel (..., nv), act (..., na): views into ``states``.
+
+    Examples
+    --------
+    >>> import mujoco, numpy as np, dynmodels
+    >>> from dynmodels import sim
+    >>> m = dynmodels.load("pendulum").model
+    >>> rows = np.zeros((5, mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)))
+    >>> [c.shape for c in sim.state_columns(m, rows)]
+    [(5, 1), (5, 1), (5, 0)]
+    """
     i = 1
     qpos = states[..., i:i + m.nq]
     i += m.nq
@@ -499,15 +588,8 @@ def _chunk(total: int, nthread: int) -> int | None:
 
 
 def _pool_datas(plant, n: int) -> list:
-    """``n`` MjData of the plant's model for this thread's pool (reused; rollout resets what it reads)."""
-    local = plant._scratch
-    datas = getattr(local, "pool_datas", None)
-    if datas is None or getattr(local, "pool_model", None) is not plant.model:
-        datas = local.pool_datas = []
-        local.pool_model = plant.model
-    while len(datas) < n:
-        datas.append(mujoco.MjData(plant.model))
-    return datas[:n]
+    """``n`` MjData of the plant's model for this thread's pool (``SimCache.pool_datas``)."""
+    return plant.sim_cache.pool_datas(plant.model, n)
 
 
 def simulate_many(plants, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None,
@@ -529,14 +611,12 @@ def _thread_count(threads) -> int:
 
 
 def _check_plants(plants) -> list:
-    from .plant import MujocoPlant
-
-    plants = list(plants) if not isinstance(plants, MujocoPlant) else [plants]
+    plants = [plants] if is_mujoco_plant(plants) else list(plants)
     if not plants:
         raise InputError("plants must be a non-empty list of MuJoCo plants of one class")
     cls = type(plants[0])
     for i, p in enumerate(plants):
-        if not isinstance(p, MujocoPlant):
+        if not is_mujoco_plant(p):
             raise InputError(f"plants[{i}] must be a MuJoCo plant (dynmodels.MujocoPlant), got {type(p).__name__}")
         if type(p) is not cls:
             raise InputError(f"plants must be of one class: plants[0] is {cls.__name__}, plants[{i}] is "
@@ -544,10 +624,32 @@ def _check_plants(plants) -> list:
     return plants
 
 
-def _run_error(err: SimulationError, run: int | None, plant_index: int | None) -> SimulationError:
-    """``err`` with the run (and the plant of a sweep) that raised it named first; also as attributes
-    ``run`` and ``plant_index`` (None where there is one), and ``detail``: the message without them (a
-    sweep names its grid point in the plant's place)."""
+def run_error(err: SimulationError, run: int | None, plant_index: int | None) -> SimulationError:
+    """``err`` with the run (and the plant of a sweep) that raised it named first: the error
+    ``simulate_many`` raises for a failed run of several.
+
+    Parameters
+    ----------
+    err : SimulationError
+        The single run's error.
+    run : int or None
+        The run's index in its batch; None for a single run.
+    plant_index : int or None
+        The plant's index among several; None where there is one.
+
+    Returns
+    -------
+    SimulationError
+        "plant 1, run 3: <err>", with the attributes ``run``, ``plant_index`` and ``detail`` (the message
+        without them: a sweep names its grid point in the plant's place), and err's time and state.
+
+    Examples
+    --------
+    >>> from dynmodels import SimulationError, sim
+    >>> e = sim.run_error(SimulationError("pendulum: diverged", 0.5, None), 3, None)
+    >>> str(e), e.run, e.detail
+    ('run 3: pendulum: diverged', 3, 'pendulum: diverged')
+    """
     where = ", ".join(w for w in (f"plant {plant_index}" if plant_index is not None else "",
                                   f"run {run}" if run is not None else "") if w)
     out = SimulationError(f"{where}: {err}" if where else str(err), err.time, err.state)
@@ -595,25 +697,22 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
             try:
                 x[b] = p.check_run(t, x[b], u_held[b])
             except SimulationError as err:
-                raise _run_error(err, b if batched else None, i if len(plants) > 1 else None) from None
-        qpos, qvel, act = _split(m, rows)
-        traj = Trajectory(t, x, u_held, p.states, p.inputs, p.name, "mujoco",
-                          {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(p.params),
-                           "preset": p.preset}, p.signals(qpos, qvel, act))
+                raise run_error(err, b if batched else None, i if len(plants) > 1 else None) from None
+        traj = _trajectory(p, m, dt, t, x, u_held, rows)
         out.append(traj if batched else traj[0])
     return out
 
 
 def _initial_rows(plant, m, X0, t0) -> np.ndarray:
     """(B, nstate) full-physics initial states of single runs and batches alike: a reset data at t0
-    (mj_getState), its qpos, qvel, act columns (``_split``) set from the book states all at once."""
+    (mj_getState), its qpos, qvel, act columns (``state_columns``) set from the book states all at once."""
     d = scratch(plant)
     mujoco.mj_resetData(m, d)
     d.time = t0
     rows = np.empty((len(X0), mujoco.mj_stateSize(m, _STATE)))
     mujoco.mj_getState(m, d, rows[0], _STATE)
     rows[1:] = rows[0]
-    for column, value in zip(_split(m, rows), plant.to_mujoco(np.asarray(X0, float))):
+    for column, value in zip(state_columns(m, rows), plant.to_mujoco(np.asarray(X0, float))):
         column[:] = np.reshape(value, column.shape)
     return rows
 
@@ -661,7 +760,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
                     mujoco.mj_getState(m, d, rows[b, -1], _STATE)
                     if np.count_nonzero(d.warning.number):
                         rows[b, -1, 0] = rows[b, -2, 0]  # flagged like a frozen rollout row below
-            qpos, qvel, act = _split(m, rows)
+            qpos, qvel, act = state_columns(m, rows)
             x = p.from_mujoco(qpos, qvel, act)
             x[:, 0] = X0
             times = np.concatenate([rows[:, :, 0], states[r:r + size, n_full:, 0]], axis=1) if n_full else \
@@ -672,7 +771,7 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
                 try:
                     _replay(p, models_b, d, X0[b], t, one)
                 except SimulationError as err:
-                    raise _run_error(err, int(b) if batched else None, i if len(plants) > 1 else None) from None
+                    raise run_error(err, int(b) if batched else None, i if len(plants) > 1 else None) from None
         out.append((x, held.array, rows))
         r += size
     return out
@@ -702,14 +801,14 @@ def _feedback_batch(plant, m, X0, t, held: BatchInput, n_steps, short, batched, 
             d.ctrl[:] = U[b]
             mj_step(mk, d)
             if np.count_nonzero(d.warning.number):
-                raise _run_error(_failure(plant, _warning(d) or "warning", t[k], x[b, k], mk.opt.timestep),
+                raise run_error(_failure(plant, _warning(d) or "warning", t[k], x[b, k], mk.opt.timestep),
                                  b if batched else None, plant_index)
             get_state(m, d, rows[b, k + 1], _STATE)
-        qpos, qvel, act = _split(m, rows[:, k + 1])
+        qpos, qvel, act = state_columns(m, rows[:, k + 1])
         x_next = from_mujoco(qpos, qvel, act)
         if not np.isfinite(x_next).all():
             b = int(np.argmin(np.isfinite(x_next).all(axis=1)))
-            raise _run_error(_failure(plant, "non-finite state", t[k], x[b, k], mk.opt.timestep),
+            raise run_error(_failure(plant, "non-finite state", t[k], x[b, k], mk.opt.timestep),
                              b if batched else None, plant_index)
         u_held[:, k], x[:, k + 1] = U, x_next
     return x, u_held, rows

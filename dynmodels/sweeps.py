@@ -1,5 +1,5 @@
 """Parameter sweeps: one run (or one batch of runs) of a plant at every point of a grid of parameters,
-as one labelled xarray Dataset, run in this process or as Ray tasks (issue 10).
+as one labelled xarray Dataset, run in this process or as Ray tasks.
 
     >>> import dynmodels, numpy as np
     >>> ds = dynmodels.sweep("cartpole", {"l": np.linspace(0.5, 2, 4), "M": [1, 2]}, t_final=0.5)
@@ -173,7 +173,7 @@ def _run_points(plants, x0, t_final, u, dt, t0, integrator, threads=None) -> lis
                                        u[b] if u is not None and np.ndim(u) == 3 else u, dt, t0=t0,
                                        integrator=integrator))
             except SimulationError as err:  # named as simulate_many names it
-                raise sim._run_error(err, b, None) from None
+                raise sim.run_error(err, b, None) from None
         out.append(Trajectory.stack(rows))
     return out
 
@@ -508,7 +508,7 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
 def _dataset(cls, dims, values, runs, info, arrays, shape, preset, fixed, t_final, t0):
     import xarray as xr
 
-    from . import __version__
+    from .version import __version__
 
     t = info["t"]
     var_dims = (*dims, *(("run",) if runs is not None else ()), "time")

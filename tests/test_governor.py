@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import check
+from dynmodels import check, sim
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +17,7 @@ def test_mujoco_matches_its_exact_equations_not_the_books(governor):
     r = check.derivatives(governor)
     assert r.passed and r.error < 1e-9, r.detail
     x, u = check.spec(governor).x0(), np.array([100.0])
-    mj = governor._mujoco_rhs(x, u)
+    mj = sim.mujoco_rhs(governor, x, u)
     np.testing.assert_allclose(mj, governor.f_truth(0, x, u), rtol=1e-12, atol=1e-15)
     share = 2 * governor.params["m"] * governor.params["N"] ** 2 * np.sin(x[0]) ** 2 / governor.params["I"]
     assert abs(mj[2] - governor.f(0, x, u)[2]) > 0.1 * share * abs(mj[2])

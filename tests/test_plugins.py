@@ -23,7 +23,9 @@ def test_the_plugin_plants():
 def test_load_is_idempotent():
     first = plugins.load()
     assert plugins.load() == first and first.is_file()
-    assert plugins._registered()
+    # the plugins are registered: a model that names one compiles
+    xml = f'<mujoco><extension><plugin plugin="{plugins.PLUGINS[0]}"/></extension></mujoco>'
+    mujoco.MjSpec.from_string(xml).compile()
 
 
 def _run(code):
@@ -121,7 +123,7 @@ def test_batch_is_bit_identical_to_a_loop(name):
     for k in range(ctrl.shape[1]):
         u[:] = ctrl[:, k]
         batch.step()
-    qpos_loop, qvel_loop, act_loop = sim._split(m, expected[:, -1])
+    qpos_loop, qvel_loop, act_loop = sim.state_columns(m, expected[:, -1])
     np.testing.assert_array_equal(qpos, qpos_loop)
     np.testing.assert_array_equal(qvel, qvel_loop)
     np.testing.assert_array_equal(act, act_loop)

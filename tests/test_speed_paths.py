@@ -99,7 +99,7 @@ def test_every_run_is_bit_identical_to_a_fresh_mjdata_run_and_to_itself(mujoco_n
 def test_the_timer_slot_is_the_bindings_callback_in_the_loaded_libmujoco():
     slot = _slot()
     assert slot.value is not None  # the bindings install one at import
-    assert sim._code_file(slot.value).startswith(os.path.dirname(os.path.abspath(mujoco.__file__)))
+    assert sim.code_file(slot.value).startswith(os.path.dirname(os.path.abspath(mujoco.__file__)))
     assert mujoco.get_mjcb_time() is None  # invisible to the bindings' getter
 
 
@@ -115,7 +115,7 @@ def test_the_timer_is_off_while_stepping_and_put_back_after(kind, monkeypatch):
     assert slot.value == before
     if kind == "feedback":
         assert seen and set(seen) == {None}
-    d = p._scratch.runs[-1]  # the run's reused MjData: its profiling timer gained nothing
+    d = p.sim_cache.run_datas(p.model)[-1]  # the run's reused MjData: its profiling timer gained nothing
     assert d.timer[mujoco.mjtTimer.mjTIMER_STEP].number > 0
     assert d.timer[mujoco.mjtTimer.mjTIMER_STEP].duration == 0
 
@@ -136,7 +136,7 @@ def test_the_switch_keeps_the_timer(switch, kind, monkeypatch):
     assert slot.value == before
     if kind == "feedback":
         assert set(seen) == {before}
-    assert p._scratch.runs[-1].timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0
+    assert p.sim_cache.run_datas(p.model)[-1].timer[mujoco.mjtTimer.mjTIMER_STEP].duration > 0
     monkeypatch.delenv("DYNMODELS_KEEP_MJCB_TIME", raising=False)
     monkeypatch.setattr(sim, "KEEP_MJCB_TIME", False)
     assert _same_traj(a, p.simulate(t_final=20 * p.dt, u=u))  # the clock changes no bit
@@ -179,7 +179,7 @@ def test_the_timer_pointer_is_put_back_after_a_run_that_raises(u, error):
     with pytest.raises(error):
         p.simulate(t_final=30 * p.dt, u=u)
     assert slot.value == before
-    assert sim._timer_depth == 0
+    assert sim.stepping_depth() == 0
     p.simulate(t_final=5 * p.dt)  # the reused MjData is usable after a failed run
     assert slot.value == before
 
@@ -258,7 +258,7 @@ def test_concurrent_runs_are_bit_identical_to_serial_ones_and_restore_the_pointe
         th.join()
     assert not errors
     assert all(_same_traj(a, b) for a, b in zip(serial, got))
-    assert (None if slot is None else slot.value) == before and sim._timer_depth == 0
+    assert (None if slot is None else slot.value) == before and sim.stepping_depth() == 0
 
 
 # What `import dynmodels` leaves for where it is used (issue 10: within 1.3x `import mujoco`; benchmarks/).
