@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DEV_STAMP := $(VENV)/.dev-installed
 
-.PHONY: install demo test lint docs install-check clean bench
+.PHONY: install demo test lint generated docs install-check clean bench
 
 # The editable install compiles the C plugin library (dynmodels/plugins) against the pinned mujoco;
 # it is redone when the build files or the C sources change.
@@ -30,22 +30,27 @@ $(DEV_STAMP): $(STAMP) requirements-dev.lock
 demo: $(STAMP)
 	$(BIN)/dynmodels tour
 
-test: lint
+# The registry's generated pages are renewed first, so that a new plant (its module and MJCF file) passes
+# with nothing else edited; commit what they change.
+test: lint generated
 	$(BIN)/python -m pytest
 
 # ruff, configured in pyproject.toml: zero findings, or make test stops here.
 lint: $(DEV_STAMP)
 	$(BIN)/ruff check .
 
-# docs/errors.md: the table of bad inputs and their messages, regenerated from tests/test_reliability.py;
-# docs/plants.md: every plant's parameters, presets, cameras and tasks, and docs/conventions.md's table of
-# every state's and input's unit, zero and sign, from the registry (dynmodels.docs);
-# then the site (mkdocs.yml) into build/site, every warning an error, the tutorials executed. The two
-# variables silence a plugin's banner about MkDocs 2, which starts with "WARNING" and is no build warning.
-docs: $(DEV_STAMP)
-	DYNMODELS_WRITE_DOCS=1 $(BIN)/python -m pytest -q tests/test_reliability.py -k docs_table
+# What the registry generates (dynmodels.docs): docs/plants.md, every plant's parameters, presets, cameras
+# and tasks, and docs/conventions.md's table of every state's and input's unit, zero and sign.
+generated: $(STAMP)
 	$(BIN)/python -m dynmodels.docs docs/plants.md
 	$(BIN)/python -m dynmodels.docs --conventions docs/conventions.md
+
+# docs/errors.md: the table of bad inputs and their messages, regenerated from tests/test_reliability.py;
+# the registry's pages (generated); then the site (mkdocs.yml) into build/site, every warning an error, the
+# tutorials executed. The two variables silence a plugin's banner about MkDocs 2, which starts with
+# "WARNING" and is no build warning.
+docs: $(DEV_STAMP) generated
+	DYNMODELS_WRITE_DOCS=1 $(BIN)/python -m pytest -q tests/test_reliability.py -k docs_table
 	NO_MKDOCS_2_WARNING=1 DISABLE_MKDOCS_2_WARNING=true $(BIN)/python -m mkdocs build --strict
 
 # benchmarks/run.py: simulate against a C mj_step loop, mujoco.rollout and a bare Python loop; import time;

@@ -23,66 +23,14 @@ from .checkspec import CheckSpec  # noqa: E402
 from .errors import DynmodelsError, InputError, OutputError, ParameterError, SimulationError, UnknownPlantError  # noqa: E402
 from .gym import register_when_gymnasium_is_imported as _register_gymnasium  # noqa: E402
 from .plant import MujocoPlant, Plant  # noqa: E402
-from .plants import plant_class, registry  # noqa: E402
+from .plants import load, names, plant_class, registry  # noqa: E402  (the registry: dynmodels/plants)
 from .sweeps import sweep  # noqa: E402  (the module is dynmodels.sweeps; xarray is imported by a sweep)
 from .trajectory import Trajectory  # noqa: E402
+from .version import __version__  # noqa: E402
 
 _register_gymnasium()  # every suite task as gymnasium.make("dynmodels/<plant>-<task>-v0") (dynmodels/gym.py)
 hooks.after_import("mediapy", hooks.point_mediapy_at_ffmpeg)  # read_video finds an ffmpeg (dynmodels/hooks.py)
 
-__version__ = "0.1.0"
 __all__ = ["names", "load", "sweep", "Plant", "MujocoPlant", "CheckSpec", "Trajectory", "DynmodelsError", "InputError",
            "OutputError", "ParameterError", "SimulationError", "UnknownPlantError"]
 
-
-def names() -> tuple[str, ...]:
-    """The names of the registered plants.
-
-    Returns
-    -------
-    tuple of str
-        Every plant's name, sorted: what `load` takes.
-
-    Examples
-    --------
-    >>> import dynmodels
-    >>> len(dynmodels.names()), dynmodels.names()[:2]
-    (16, ('cartpole', 'competing_species'))
-    """
-    return tuple(registry())
-
-
-def load(name: str, preset: str | None = None, **params) -> Plant:
-    """A plant: the book's parameters, then a named preset, then your overrides.
-
-    Parameters
-    ----------
-    name : str
-        The plant's name, one of `names()`.
-    preset : str, optional
-        A named set of parameter values of the plant (``Plant.presets``), applied over the defaults.
-    **params : float
-        Parameter values by name (SI units), applied last; each is checked against its range.
-
-    Returns
-    -------
-    Plant
-        A `MujocoPlant` (its MuJoCo model compiled with these parameters) or an `OdePlant`.
-
-    Raises
-    ------
-    UnknownPlantError
-        For a name that is not a plant (the message names the closest ones).
-    ParameterError
-        For an unknown preset or parameter, or a value outside its range.
-
-    Examples
-    --------
-    >>> import dynmodels
-    >>> p = dynmodels.load("pendulum", l=1.0)
-    >>> p.params["l"], p.states
-    (1.0, ('theta', 'theta_dot'))
-    >>> dynmodels.load("cartpole", "frictionless").params["mu_c"]
-    0.0
-    """
-    return plant_class(name)(preset, **params)

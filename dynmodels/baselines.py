@@ -18,7 +18,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from . import suite
 from .errors import InputError, UnknownPlantError
+from .params import closest
+from .suite.control import set_point_lqr  # noqa: F401  (public here too: the domains' shared LQR design)
 
 SEEDS = tuple(range(10))
 POLICIES = ("baseline", "zero", "random")
@@ -70,9 +73,6 @@ def select(names, field: str = "tasks") -> tuple[tuple[str, str], ...]:
     >>> select(["mass_spring_damper"])
     (('mass_spring_damper', 'hold'),)
     """
-    from . import suite
-    from .params import closest
-
     domains = sorted({d for d, _ in suite.ALL_TASKS})
     tasks = [task_name(d, t) for d, t in suite.ALL_TASKS]
     wanted = [names] if isinstance(names, str) else list(names)
@@ -84,8 +84,6 @@ def select(names, field: str = "tasks") -> tuple[tuple[str, str], ...]:
 
 
 def _domain(plant: str):
-    from . import suite
-
     if plant not in suite.DOMAINS:
         raise UnknownPlantError(f"no dm_control domain {plant!r}; domains: {', '.join(sorted(suite.DOMAINS))}")
     return suite.DOMAINS[plant]
@@ -95,31 +93,6 @@ def policy(plant: str, task: str, env) -> Callable:
     """The classical baseline of ``task`` on ``plant`` for the environment ``env`` (built by
     ``dynmodels.suite.load``): a callable time_step -> normalised action."""
     return _domain(plant).baseline(task, env)
-
-
-def set_point_lqr(env, output: str, Q) -> Callable:
-    """LQR with reference feed-forward for a set-point task (``dynmodels.suite.base.SetPoint``) of a
-    single-input plant that is linear about rest: the gain is python-control's discrete LQR (``dlqr``) of
-    the plant's own ``ss()`` at x = 0, sampled with a zero-order hold at the control step, with state
-    weights ``Q`` and the input weighted by 1 / scale^2 (Bryson's rule: the largest acceptable excursion
-    of each); the feed-forward is the equilibrium at the target r of the state ``output``,
-    ``[A B; C 0] [x*; u*] = [0; r]``, so that ``u = u* - K (x - x*)``. The target is read from the observation."""
-    import control
-
-    plant, scale = env.physics.plant, env.task.scale[0]
-    n = len(plant.states)
-    A, B = plant.linearize(np.zeros(n))
-    gain, _, _ = control.dlqr(control.c2d(plant.ss(np.zeros(n)), env.control_timestep()), Q, 1 / scale**2)
-    C = np.eye(n)[[plant.states.index(output)]]
-    unit = np.linalg.solve(np.block([[A, B], [C, np.zeros((1, 1))]]), np.eye(n + 1)[n])
-    x_unit, u_unit = unit[:n], unit[n]
-
-    def act(time_step):
-        r = float(time_step.observation["target"][0])
-        u = u_unit * r - gain @ (env.physics.book_state() - x_unit * r)
-        return np.clip(u / scale, -1.0, 1.0)
-
-    return act
 
 
 def zero_policy(env) -> Callable:
@@ -161,8 +134,6 @@ def evaluate(plant: str, task: str, which: str = "baseline", seeds=SEEDS, random
     (the task's random initial state, its drawn parameters and the random policy all seeded by it).
     ``randomize``: the task's ``randomize`` width for every mass, inertia, length, stiffness and damping
     (0: the nominal plant); the baseline is designed on the nominal plant either way."""
-    from . import suite
-
     if which not in POLICIES:
         raise InputError(f"policy must be one of {', '.join(POLICIES)}, got {which!r}")
     means = []
@@ -188,8 +159,6 @@ def compare(tasks=None, seeds=SEEDS, randomize: float = 0.0, processes: int = 1)
     plant and, with ``randomize``, again with every mass, length, stiffness and damping drawn +-width.
     ``processes`` > 1: the evaluations spread over that many fresh processes (each is deterministic, so the
     scores are the same bit for bit)."""
-    from . import suite
-
     widths = (0.0, randomize) if randomize else (0.0,)
     jobs = [(d, t, which, tuple(seeds), w) for d, t in (tasks or suite.ALL_TASKS) for w in widths
             for which in POLICIES]

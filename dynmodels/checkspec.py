@@ -8,6 +8,7 @@ class holds only physics. ``spec(plant)`` finds the spec of a plant instance (of
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -90,11 +91,13 @@ class CheckSpec:
 
 
 def spec_class(plant_class: type) -> type[CheckSpec]:
-    """The CheckSpec subclass of a plant class (or of the nearest base class that has one)."""
-    from .plants import registry
+    """The CheckSpec subclass of a plant class (or of the nearest base class that has one).
 
-    registry()  # imports every plant module, so that each spec has registered itself
+    A spec registers itself when its module runs, and it is defined beside its plant class: so each class
+    of the MRO has its module imported (a no-op where it already is) before its spec is looked up. This
+    needs no registry, and finds the spec of a plant class that is not registered too."""
     for cls in plant_class.__mro__:
+        importlib.import_module(cls.__module__)
         if cls in _SPECS:
             return _SPECS[cls]
     raise LookupError(f"{plant_class.__name__} has no CheckSpec: its module must define one beside it, "

@@ -17,11 +17,12 @@ import signal
 import subprocess
 import sys
 
-from . import check, docs, limits, load, names
+from . import check, docs, limits
 from .errors import DynmodelsError, InputError
 from .files import check_output
-from .plants import plant_class
+from .plants import load, names, plant_class
 from .trajectory import estimate_bytes
+from .version import __version__
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT  # 130, as a shell reports a command stopped by Ctrl-C
 EXIT_TERMINATED = 128 + signal.SIGTERM  # 143
@@ -381,8 +382,6 @@ def build_parser() -> argparse.ArgumentParser:
     >>> build_parser().parse_args(["simulate", "pendulum", "-o", "run.csv"]).t_final is None
     True
     """
-    from . import __version__
-
     parser = argparse.ArgumentParser(prog="dynmodels", description=__doc__.split("\n\n")[0],
                                      formatter_class=_HelpFormatter)
     parser.add_argument("--version", action="version", version=f"dynmodels {__version__}",
@@ -393,21 +392,35 @@ def build_parser() -> argparse.ArgumentParser:
     def command(name, **kwargs):
         return sub.add_parser(name, formatter_class=_HelpFormatter, **kwargs)
 
+    # in the order of `dynmodels --help`
+    for add in (_add_list, _add_info, _add_check, _add_simulate, _add_render, _add_plot, _add_baselines,
+                _add_tour, _add_sweep):
+        add(command)
+    return parser
+
+
+def _add_list(command) -> None:
     p = command("list", help="the plants: book section, equation, states, inputs")
     p.add_argument("--json", action="store_true", help="the same, as JSON (states and inputs as lists)")
     p.set_defaults(run=cmd_list)
 
+
+def _add_info(command) -> None:
     p = command("info", help="one plant: parameters (units, ranges, sources), presets, cameras, "
                                     "dm_control tasks, figures, default run")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     p.add_argument("--json", action="store_true", help="the same, as JSON")
     p.set_defaults(run=cmd_info)
 
+
+def _add_check(command) -> None:
     p = command("check", help="cross-check MuJoCo against the book's equations")
     p.add_argument("names", nargs="*", metavar="NAME", help="the plants to check (default: every plant)")
     p.add_argument("--json", action="store_true", help="every check with its numbers, as JSON")
     p.set_defaults(run=cmd_check)
 
+
+def _add_simulate(command) -> None:
     p = command("simulate", help="simulate a plant and write its trajectory (.csv or .npz)")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     _add_t_final(p, "the plant's t_final, as `dynmodels info NAME` shows it")
@@ -419,6 +432,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output file, .csv or .npz (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_simulate)
 
+
+def _add_render(command) -> None:
     p = command("render", help="a headless video (.mp4 or .gif) of a plant")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     _add_plant_params(p)
@@ -436,6 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output .mp4 or .gif (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_render)
 
+
+def _add_plot(command) -> None:
     p = command("plot", help="MuJoCo against the book's ODE, with the error on a log axis, to PNG")
     figures = [f"{fig} ({c.name})" for c in (plant_class(n) for n in names()) for fig in c.figures]
     p.add_argument("name", metavar="NAME", help="a plant, or one of the book's figures that a plant draws: "
@@ -444,6 +461,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(p, "output .png (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_plot)
 
+
+def _add_baselines(command) -> None:
     p = command("baselines", help="mean per-step reward of each task's classical baseline, the zero "
                                          "action and random actions over seeded episodes")
     p.add_argument("--tasks", nargs="+", metavar="TASK",
@@ -456,6 +475,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="every score, as JSON")
     p.set_defaults(run=cmd_baselines)
 
+
+def _add_tour(command) -> None:
     p = command("tour", help="check every plant, and render and plot each into a gallery")
     _add_out(p, "gallery folder", default="renders")
     p.add_argument("--plants", nargs="+", metavar="NAME",
@@ -467,6 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-ghost", action="store_true", help="no ghost of the book's ODE in the MuJoCo videos")
     p.set_defaults(run=cmd_tour)
 
+
+def _add_sweep(command) -> None:
     p = command("sweep", help="simulate a plant at every point of a parameter grid, to one netCDF "
                                      "file (.nc, an xarray Dataset; docs/sweeps.md)")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
@@ -490,7 +513,6 @@ def build_parser() -> argparse.ArgumentParser:
                                                         "elsewhere one line when done)")
     _add_out(p, "output file, .nc (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_sweep)
-    return parser
 
 
 # --- the reference page ------------------------------------------------------------------------------

@@ -53,8 +53,8 @@ def _tasks(cls) -> tuple[list[dict], str | None]:
         return [], "integrated by scipy, not MuJoCo, so it has no dm_control domain"
     from . import suite  # dm_control: imported only when asked
 
-    if cls.name not in suite.DOMAINS:
-        return [], dict(suite.NO_DOMAIN).get(cls.name, "no domain module dynmodels/suite/<plant>.py yet")
+    if cls.name not in suite.DOMAINS:  # allowed: listed with its reason (NO_DOMAIN's, or "no ... yet")
+        return [], suite.without_domain()[cls.name]
     from .suite import base
 
     tasks = []

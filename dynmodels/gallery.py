@@ -1,7 +1,14 @@
-"""The gallery as one web page, ``index.html`` beside the tour's ``README.md``: the check table, each
-plant's video and check plot, then the book's figures. Built from the same rows as the Markdown page, so
-the two always agree; self-contained (inline CSS, no script, no external URL) with relative links, so the
-folder can be opened from disk, zipped or served as it is.
+"""The gallery's two pages, from one set of rows: ``README.md`` (the Markdown page ``dynmodels tour``
+writes, a table row a plant, then the book's figures) and ``index.html`` beside it (the same table as a
+self-contained web page: the check table, each plant's video and check plot, then the book's figures).
+Both pages come from the same rows, in the same order (``ordered``), so they always agree; the HTML is
+self-contained (inline CSS, no script, no external URL) with relative links, so the folder can be opened
+from disk, zipped or served as it is.
+
+A row is one line of the Markdown table whose first cell is the plant's name in backticks (``ROW``); the
+rows are read back from the Markdown page (``read_gallery``) to merge a tour of a few plants into it.
+A registered plant without a row is allowed (``unrendered`` lists it: a plant whose video is not made
+yet); a row of a plant that is no longer registered is kept as it is written.
 
 ``python -m dynmodels.gallery [FOLDER]`` writes FOLDER/index.html (default renders/) from FOLDER/README.md
 without re-rendering anything."""
@@ -14,18 +21,27 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from .errors import DynmodelsError, InputError
+from . import docs
+from .errors import DynmodelsError, InputError, OutputError
 from .files import write_atomic
-from .plants import plant_class, registry
+from .plants import names, plant_class
 
-PAGE = "index.html"
+PAGE = "index.html"  # the web page
+MARKDOWN = "README.md"  # the Markdown page, which holds the rows
 TITLE = "dynmodels gallery"
 INTRO = ("The plants of Zak's <cite>Systems and Control</cite>, chapter 1, as MuJoCo models (or, for the "
          "plants with nothing to simulate mechanically, scipy), each cross-checked against the book's ODE. "
          "For each plant: its video, rendered headless from the plant's check run (its check state and an "
          "input that excites every channel), and a plot of the simulation against the book's equations with "
          "the error on a log axis. Written by <code>dynmodels tour</code> (<code>make demo</code>).")
-_ROW = re.compile(r"\| `([^`|]+)` \|")  # the tour's row: its first cell is the plant's name in backticks
+PREAMBLE = ("# dynmodels gallery", "",
+            "Written by `dynmodels tour` (`make demo`): for each plant a frame of its video (click for the "
+            "MP4), its cross-check against the book, and a plot of MuJoCo (or scipy) against the book's "
+            "ODE with the error on a log axis. The run is the plant's check run: its check state and an "
+            "input that excites every channel.", "")
+HEADER = "| plant | book | video | check | MuJoCo vs the book |"
+RULE = "| --- | --- | --- | --- | --- |"
+ROW = re.compile(r"\| `([^`|]+)` \|")  # a plant's row: its first cell is the plant's name, in backticks
 _VIDEO_CELL = "[![{0}]({0}.png)]({0}.mp4)"
 _PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -76,16 +92,84 @@ def _e(text) -> str:
 
 
 def check_rows(rows, field: str = "rows") -> dict[str, str]:
-    """``rows`` (plant name -> its gallery row, as ``tour.read_gallery`` returns them) checked: a mapping
-    of names to lines whose first cell is that name in backticks."""
+    """``rows`` (plant name -> its gallery row, as ``read_gallery`` returns them) checked: a mapping of
+    names to lines whose first cell is that name in backticks."""
     if not isinstance(rows, Mapping):
         raise InputError(f"{field} must be a mapping of plant name to its gallery row, got {type(rows).__name__}")
     for name, line in rows.items():
-        match = _ROW.match(line) if isinstance(line, str) else None
+        match = ROW.match(line) if isinstance(line, str) else None
         if not isinstance(name, str) or not match or match.group(1) != name:
             raise InputError(f"{field}[{name!r}] must be the plant's gallery row, a line starting | `{name}` |; "
                              f"got {line!r:.60}")
     return dict(rows)
+
+
+def ordered(rows) -> list[str]:
+    """The plant names of ``rows`` in the pages' order: registered plants in registry order, then any
+    others (rows kept from plants no longer registered) by name."""
+    order = {name: i for i, name in enumerate(names())}
+    return sorted(rows, key=lambda name: (order.get(name, len(order)), name))
+
+
+def unrendered(rows) -> tuple[str, ...]:
+    """The registered plants that have no row in ``rows``: their video is not made yet
+    (``dynmodels tour --plants NAME`` makes it and merges the row). Allowed: a new plant is not a
+    failure for lack of a video."""
+    return tuple(name for name in names() if name not in rows)
+
+
+def _figures(name: str):
+    """(figure, caption) of the book's figures a registered plant draws; none for an unregistered row."""
+    return plant_class(name).figures.items() if name in names() else ()
+
+
+def row(name, section, equations, kind, worst, passed, n) -> str:
+    """A plant's row of the Markdown page: its name, the book's section and equations, the video's poster
+    linking the video, the verdict of its ``n`` checks (``worst``: the trajectory check's error; ``kind``:
+    "MuJoCo" or "scipy"), and the check plot."""
+    verdict = f"{'pass' if passed else 'FAIL'}: {docs.plural(n, 'check')}, trajectory error {worst:.1e} ({kind})"
+    return (f"| `{name}` | {section}, {equations} | {_VIDEO_CELL.format(name)} | {verdict} | "
+            f"[plot]({name}_check.png) |")
+
+
+def markdown(rows) -> str:
+    """The Markdown page of ``rows`` (plant name -> its table row), in ``ordered`` order; below the table
+    the figures of the plants that have rows."""
+    lines = [*PREAMBLE, HEADER, RULE, *(rows[name] for name in ordered(rows))]
+    for name in ordered(rows):
+        for figure, caption in _figures(name):
+            lines += ["", f"{caption}: ![{figure}]({figure}.png)"]
+    return "\n".join(lines + [""])
+
+
+def read_gallery(out, field: str = "output folder") -> dict[str, str]:
+    """The plant rows of the Markdown page in folder ``out``, by plant name, each line exactly as written
+    (to merge into); {} when the folder has no page yet. A page that is not a tour's gallery (no plant
+    table, a line in the table that is not a plant's row, a plant twice) raises OutputError: a merge
+    never overwrites what it cannot read."""
+    path = Path(out) / MARKDOWN
+    where = f"{field} {str(out)!r}: {MARKDOWN}"
+    if not path.exists():
+        return {}
+    try:
+        lines = path.read_bytes().decode("utf-8").split("\n")
+    except (OSError, UnicodeDecodeError) as err:
+        raise OutputError(f"{where} cannot be read as a gallery page: {err}") from None
+    if HEADER not in lines or lines[lines.index(HEADER) + 1:][:1] != [RULE]:
+        raise OutputError(f"{where} is not a dynmodels gallery (no plant table: the line {HEADER!r} followed "
+                          f"by {RULE!r}); give a folder without one, or move it")
+    rows = {}
+    for number, line in enumerate(lines[lines.index(HEADER) + 2:], lines.index(HEADER) + 3):
+        if not line.startswith("|"):
+            break
+        match = ROW.match(line)
+        if not match:
+            raise OutputError(f"{where} line {number}: a row of the plant table must start with the plant's "
+                              f"name as | `name` |, got {line[:60]!r}")
+        if match.group(1) in rows:
+            raise OutputError(f"{where} line {number}: plant {match.group(1)!r} has a second row")
+        rows[match.group(1)] = line
+    return rows
 
 
 def html(rows, folder=".", field: str = "rows") -> str:
@@ -97,11 +181,8 @@ def html(rows, folder=".", field: str = "rows") -> str:
     folder = Path(folder)
     if not folder.is_dir():
         raise InputError(f"folder {str(folder)!r} must be the gallery's folder, an existing directory")
-    order = {name: i for i, name in enumerate(registry())}
-    ordered = sorted(rows, key=lambda name: (order.get(name, len(order)), name))
-
     table, sections, figures = [], [], []
-    for name in ordered:
+    for name in ordered(rows):
         cells = _cells(rows[name])
         if len(cells) == 5 and cells[2] == _VIDEO_CELL.format(name):  # the tour's row
             book, verdict = cells[1], cells[3]
@@ -129,7 +210,7 @@ def html(rows, folder=".", field: str = "rows") -> str:
                          f'book&#39;s ODE, and the error on a log axis"></a>'
                          f"<figcaption>the simulation against the book's ODE</figcaption></figure>")
         sections += parts + ["</div>", "</section>"]
-        for figure, caption in plant_class(name).figures.items() if name in order else ():
+        for figure, caption in _figures(name):
             if (folder / f"{figure}.png").is_file():
                 figures.append(f'<figure><img src="{_e(figure)}.png"{_size_attrs(_png_size(folder / f"{figure}.png"))}'
                                f' alt="{_e(caption)}"><figcaption>{_e(caption)}</figcaption></figure>')
@@ -148,13 +229,20 @@ def html(rows, folder=".", field: str = "rows") -> str:
 
 def write(folder, rows=None, field: str = "rows") -> Path:
     """Write ``folder``/index.html, whole or not at all, for ``rows`` (None: those of the folder's
-    README.md, read with ``tour.read_gallery``). Returns its path."""
+    README.md, read with ``read_gallery``). Returns its path."""
     if rows is None:
-        from .tour import read_gallery
-
         rows = read_gallery(folder)
     text = html(rows, folder, field)
     return write_atomic(Path(folder) / PAGE, lambda fh: fh.write(text.encode()))
+
+
+def write_pages(folder, rows) -> Path:
+    """Write both pages of ``rows`` into ``folder``: README.md (``markdown``), then index.html from the same
+    rows (``html``), each whole or not at all. Returns the Markdown page's path."""
+    text = markdown(rows)
+    path = write_atomic(Path(folder) / MARKDOWN, lambda fh: fh.write(text.encode()))
+    write(folder, rows)
+    return path
 
 
 def main(argv=None) -> int:

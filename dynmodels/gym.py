@@ -64,7 +64,6 @@ NAMESPACE = "dynmodels"
 ENTRY_POINT = "dynmodels.gym:DynmodelsEnv"
 RENDER_MODES = ("rgb_array", "depth_array", "multi_camera")
 _SUITE = Path(__file__).with_name("suite")
-_NOT_DOMAINS = {"base"}  # as dynmodels.suite's _SKIP: the shared layer; every other module is a domain
 
 
 def env_id(plant: str, task: str) -> str:
@@ -82,16 +81,18 @@ def _is_suite_add(decorator) -> bool:
 
 def tasks() -> tuple[tuple[str, str], ...]:
     """The (plant, task) pairs of dynmodels.suite, sorted, read without importing it (or dm_control): the
-    functions under ``@SUITE.add`` in each domain module (tests/test_gym.py checks it against
-    ``suite.ALL_TASKS``)."""
+    functions under ``@SUITE.add`` in each module of dynmodels/suite/ (a domain is a module with a SUITE,
+    as dynmodels.suite.DOMAINS has it; the shared modules add no task). tests/test_gym.py checks it
+    against ``suite.ALL_TASKS``."""
     import ast
     import pkgutil
 
     found = []
     for info in pkgutil.iter_modules([str(_SUITE)]):
-        if info.name in _NOT_DOMAINS or info.ispkg:
+        text = "" if info.ispkg else (_SUITE / f"{info.name}.py").read_text(encoding="utf-8")
+        if "@SUITE.add" not in text:  # no task: not parsed (base.py is the largest module)
             continue
-        tree = ast.parse((_SUITE / f"{info.name}.py").read_text(encoding="utf-8"))
+        tree = ast.parse(text)
         found += [(info.name, node.name) for node in tree.body
                   if isinstance(node, ast.FunctionDef) and any(map(_is_suite_add, node.decorator_list))]
     return tuple(sorted(found))

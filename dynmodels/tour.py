@@ -1,6 +1,6 @@
 """``dynmodels tour`` (the main job, ``make demo``): cross-check every plant, print the table, and write
-a video, a poster frame and a plot of each plant into the gallery folder with its README.md and
-index.html (dynmodels.gallery: the same table as a self-contained web page).
+a video, a poster frame and a plot of each plant into the gallery folder with its two pages, README.md and
+index.html (dynmodels.gallery owns both: their rows, order and layout).
 
 ``plants`` (``dynmodels tour --plants NAME ...``) tours those plants only and merges them into the
 gallery already in the folder: their rows and files are replaced or added, every other plant's row (the
@@ -9,29 +9,21 @@ registry order. A plain tour rewrites the whole page."""
 
 from __future__ import annotations
 
-import re
 import sys
 import time
 from pathlib import Path
 
 import mediapy
 
-from . import check, docs, gallery, load, names, plot, render
+from . import check, docs, gallery, plot, render
 from .checkspec import spec
 from .errors import InputError, OutputError, UnknownPlantError
-from .files import atomic_path, check_folder, write_atomic
+from .files import atomic_path, check_folder
 from .plant import MujocoPlant
-from .plants import plant_class, registry
+from .plants import load, names, plant_class
 
-PAGE = "README.md"
-PREAMBLE = ("# dynmodels gallery", "",
-            "Written by `dynmodels tour` (`make demo`): for each plant a frame of its video (click for the "
-            "MP4), its cross-check against the book, and a plot of MuJoCo (or scipy) against the book's "
-            "ODE with the error on a log axis. The run is the plant's check run: its check state and an "
-            "input that excites every channel.", "")
-HEADER = "| plant | book | video | check | MuJoCo vs the book |"
-RULE = "| --- | --- | --- | --- | --- |"
-ROW = re.compile(r"\| `([^`|]+)` \|")  # a plant's row: its first cell is the plant's name, in backticks
+PAGE = gallery.MARKDOWN  # the page a merge reads its rows from
+read_gallery = gallery.read_gallery  # alias until integration (tests/test_video_readback.py reads it here)
 
 
 def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plants=None,
@@ -47,7 +39,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     merge = plants is not None
     plants = select(plants) if merge else names()
     out = prepare_folder(out, plants, fps, size, seconds, field=field)
-    rows = read_gallery(out, field) if merge else {}
+    rows = gallery.read_gallery(out, field) if merge else {}
     for name in rows:
         if name not in names():
             print(f"gallery: keeping the row of {name!r}, which is not a registered plant (a full "
@@ -77,12 +69,12 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         passed = all(r.passed for r in res)
         worst = max((r.error for r in res if r.check == "trajectory"), default=float("nan"))
         kind = "MuJoCo" if isinstance(plant, MujocoPlant) else "scipy"
-        rows[name] = _row(name, plant.section, plant.equations, kind, worst, passed, len(res))
+        rows[name] = gallery.row(name, plant.section, plant.equations, kind, worst, passed, len(res))
         if merge:
-            _gallery(out, rows)
+            gallery.write_pages(out, rows)
         print(f"[{i}/{len(plants)}] {name}: done in {time.perf_counter() - t0:.1f} s", file=stream, flush=True)
     print(check.table(results))
-    _gallery(out, rows)
+    gallery.write_pages(out, rows)
     if merge:
         print(f"gallery: merged {', '.join(plants)} into {out / PAGE}, which shows {len(rows)} plant"
               f"{'' if len(rows) == 1 else 's'}", file=stream)
@@ -131,58 +123,3 @@ def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder"
     except OSError as err:
         raise OutputError(f"{field} {str(out)!r} cannot be created: {err.strerror or err}", err.errno) from None
     return out
-
-
-def read_gallery(out, field: str = "output folder") -> dict[str, str]:
-    """The plant rows of the gallery page in folder ``out``, by plant name, each line exactly as written
-    (to merge into); {} when the folder has no page yet. A page that is not a tour's gallery (no plant
-    table, a line in the table that is not a plant's row, a plant twice) raises OutputError: a merge
-    never overwrites what it cannot read."""
-    path = Path(out) / PAGE
-    where = f"{field} {str(out)!r}: {PAGE}"
-    if not path.exists():
-        return {}
-    try:
-        lines = path.read_bytes().decode("utf-8").split("\n")
-    except (OSError, UnicodeDecodeError) as err:
-        raise OutputError(f"{where} cannot be read as a gallery page: {err}") from None
-    if HEADER not in lines or lines[lines.index(HEADER) + 1:][:1] != [RULE]:
-        raise OutputError(f"{where} is not a dynmodels gallery (no plant table: the line {HEADER!r} followed "
-                          f"by {RULE!r}); give a folder without one, or move it")
-    rows = {}
-    for number, line in enumerate(lines[lines.index(HEADER) + 2:], lines.index(HEADER) + 3):
-        if not line.startswith("|"):
-            break
-        match = ROW.match(line)
-        if not match:
-            raise OutputError(f"{where} line {number}: a row of the plant table must start with the plant's "
-                              f"name as | `name` |, got {line[:60]!r}")
-        if match.group(1) in rows:
-            raise OutputError(f"{where} line {number}: plant {match.group(1)!r} has a second row")
-        rows[match.group(1)] = line
-    return rows
-
-
-def _row(name, section, eq, kind, worst, passed, n) -> str:
-    verdict = f"{'pass' if passed else 'FAIL'}: {docs.plural(n, 'check')}, trajectory error {worst:.1e} ({kind})"
-    return (f"| `{name}` | {section}, {eq} | [![{name}]({name}.png)]({name}.mp4) | {verdict} | "
-            f"[plot]({name}_check.png) |")
-
-
-def page(rows: dict[str, str]) -> str:
-    """The gallery page of ``rows`` (plant name -> its table row): registered plants in registry order,
-    then any others by name; below the table the figures of the plants that have rows."""
-    order = {name: i for i, name in enumerate(names())}
-    ordered = sorted(rows, key=lambda name: (order.get(name, len(order)), name))
-    lines = [*PREAMBLE, HEADER, RULE, *(rows[name] for name in ordered)]
-    for name in ordered:
-        for figure, caption in plant_class(name).figures.items() if name in registry() else ():
-            lines += ["", f"{caption}: ![{figure}]({figure}.png)"]
-    return "\n".join(lines + [""])
-
-
-def _gallery(out: Path, rows: dict[str, str]) -> None:
-    """The Markdown page and, from the same rows, the web page (dynmodels.gallery) beside it."""
-    text = page(rows)
-    write_atomic(out / PAGE, lambda fh: fh.write(text.encode()))
-    gallery.write(out, rows)

@@ -171,8 +171,8 @@ def test_info_json_is_the_registry(name, capsys):
         assert task["tags"] == [tag for tag, pairs in suite.TASKS_BY_TAG.items() if (name, task["name"]) in pairs]
     if tasks:
         assert info["tasks_note"] is None
-    elif mujoco_plant:  # without a domain it is in suite.NO_DOMAIN (tests/test_suite.py says how)
-        assert info["tasks_note"] == dict(suite.NO_DOMAIN).get(name, "no domain module dynmodels/suite/<plant>.py yet")
+    elif mujoco_plant:  # without a domain: suite.without_domain() says why (tests/test_suite.py)
+        assert info["tasks_note"] == suite.without_domain()[name]
     else:
         assert "scipy" in info["tasks_note"]
 

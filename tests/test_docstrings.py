@@ -23,6 +23,13 @@ The rule for equation references in the code: the right-hand side that the plant
 the plant's ``equations`` ("(1.33)"; "(1.62)-(1.79)" covers 1.62 to 1.79). Where ``equations`` has no book
 number (an example's or exercise's equations, which the book leaves unnumbered: "Ex. 1.5 (Table 1.4)",
 "x_dot = a x"), a comment must cite the example or exercise of ``section`` as "Ex. 1.N" instead.
+
+A plant from outside the book (the other form): its class names the work its equations come from in
+``citation`` (``citation = "Strogatz, *Nonlinear Dynamics and Chaos*"``; a book plant has none, and
+"Zak, *Systems and Control*" is its citation), and ``section`` says where in that work. The first line is
+then "<Title>, <citation>, <section> ..., eq. (<numbers>)." (the eq. part where ``equations`` has numbers
+in parentheses, "(7.1.1)"); the headings and their rules are the book form's; and the right-hand side's
+comments cite one of the numbers of ``equations`` verbatim, or where it has none, ``section`` verbatim.
 """
 
 import inspect
@@ -42,6 +49,20 @@ WIDTH = 110
 NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?"
 ENTRY = re.compile(rf"^    (\w+) = ({NUMBER})")
 EQUATION = re.compile(r"\(1\.(\d+)\)")
+NUMBERED = re.compile(r"\((\d+(?:\.\d+)+)\)")  # an equation number of any work: (7.1.1), (2.3)
+BOOK_CITATION = "Zak, *Systems and Control*"
+
+
+def _citation(cls) -> str | None:
+    """The work a plant from outside the book cites (its class's ``citation``); None for a book plant."""
+    return getattr(cls, "citation", None)
+
+
+def _numbers(cls) -> list[str]:
+    """The equation numbers the docstring must carry: the book's "(1.N)", or any "(N.M...)" of another work."""
+    if _citation(cls) is None:
+        return [f"(1.{n})" for n in EQUATION.findall(cls.equations)]
+    return [f"({n})" for n in NUMBERED.findall(cls.equations)]
 
 
 def _doc(name) -> str:
@@ -104,13 +125,17 @@ def test_headings_in_order(name):
     assert all(text.strip() for text in _sections(doc).values()), f"{cls.__module__}: an empty section"
 
 
-def test_first_line_cites_the_book(name):
+def test_first_line_cites_the_book_or_the_plants_own_source(name):
     cls = plant_class(name)
     first = _doc(name).splitlines()[0]
-    assert ", Zak, *Systems and Control*, " + cls.section in first, first
+    citation = _citation(cls)
+    if citation is not None:
+        assert isinstance(citation, str) and citation.strip() and citation != BOOK_CITATION, \
+            f"{cls.__module__}: citation names the work a plant from outside the book comes from, got {citation!r}"
+    assert f", {citation or BOOK_CITATION}, {cls.section}" in first, first
     assert first.endswith("."), first
-    if EQUATION.search(cls.equations):
-        assert re.search(r"eqs?\. \(1\.\d+\)", first), first
+    if _numbers(cls):
+        assert re.search(r"eqs?\. \(\d+(\.\d+)+\)", first), first
 
 
 def test_docstring_cites_the_equations(name):
@@ -118,8 +143,8 @@ def test_docstring_cites_the_equations(name):
     doc = _doc(name)
     assert _flat(cls.equations) in _flat(doc), f"{cls.__module__} does not cite {cls.equations!r}"
     equations = _sections(doc)["Equations"]
-    for number in EQUATION.findall(cls.equations):
-        assert f"(1.{number})" in equations, f"{cls.__module__}: its Equations section lacks (1.{number})"
+    for number in _numbers(cls):
+        assert number in equations, f"{cls.__module__}: its Equations section lacks {number}"
 
 
 def test_docstring_lines_fit(name):
@@ -171,6 +196,11 @@ def test_rhs_cites_its_equations_in_comments(name):
     functions = _rhs_functions(cls)
     assert functions, f"{cls.__module__} writes no right-hand side (f, f_truth or growth) of its own"
     comments = " ".join(c for func in functions for c in _comments(func))
+    if _citation(cls) is not None:  # a plant from outside the book: its own work's numbers, or its section
+        cited = _numbers(cls) or [cls.section]
+        assert any(c in comments for c in cited), \
+            f"{cls.__module__}: no comment in {[f.__name__ for f in functions]} cites {' or '.join(cited)}"
+        return
     numbers = [int(n) for n in EQUATION.findall(cls.equations)]
     if numbers:
         low, high = min(numbers), max(numbers)

@@ -14,7 +14,7 @@ from _browser import benign_failure, chromium_path, launch
 from playwright.sync_api import sync_playwright
 
 import dynmodels
-from dynmodels import gallery, tour
+from dynmodels import gallery
 from dynmodels.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,7 +22,7 @@ GALLERY = ROOT / "renders"
 
 
 def test_the_committed_page_is_what_the_tour_writes():
-    rows = tour.read_gallery(GALLERY)
+    rows = gallery.read_gallery(GALLERY)
     assert (GALLERY / gallery.PAGE).read_text() == gallery.html(rows, GALLERY), (
         "renders/index.html is not the page `dynmodels tour` writes for renders/README.md: run "
         "`python -m dynmodels.gallery renders`")
@@ -31,7 +31,7 @@ def test_the_committed_page_is_what_the_tour_writes():
 def test_the_page_is_self_contained_with_relative_links():
     text = (GALLERY / gallery.PAGE).read_text()
     assert "<script" not in text and "http://" not in text and "https://" not in text and "src=\"/" not in text
-    rows = tour.read_gallery(GALLERY)
+    rows = gallery.read_gallery(GALLERY)
     for name in rows:
         assert (f'<video src="{name}.mp4" poster="{name}.png" width="' in text
                 and 'controls muted loop playsinline preload="auto"' in text and f'src="{name}_check.png"' in text)
@@ -50,11 +50,11 @@ def test_a_kept_row_without_files_shows_its_text_and_bad_rows_are_refused(tmp_pa
 
 
 def test_the_tour_writes_both_pages_from_the_same_rows(tmp_path):
-    rows = {name: line for name, line in tour.read_gallery(GALLERY).items() if name in ("pendulum", "quarter_car")}
+    rows = {name: line for name, line in gallery.read_gallery(GALLERY).items() if name in ("pendulum", "quarter_car")}
     for file in ("pendulum.mp4", "pendulum.png", "pendulum_check.png", "exercise_1_5.png"):
         (tmp_path / file).write_bytes((GALLERY / file).read_bytes())
-    tour._gallery(tmp_path, rows)
-    assert tour.read_gallery(tmp_path) == rows
+    gallery.write_pages(tmp_path, rows)
+    assert gallery.read_gallery(tmp_path) == rows
     text = (tmp_path / gallery.PAGE).read_text()
     assert text == gallery.html(rows, tmp_path) == gallery.html(rows, tmp_path)  # deterministic
     height, width = mediapy.read_image(tmp_path / "pendulum.png").shape[:2]  # laid out at the poster's size
@@ -83,8 +83,8 @@ LOADED = "() => [...document.querySelectorAll('video')].every(v => v.readyState 
 
 
 def test_every_video_loads_with_its_rendered_duration_and_every_image_decodes(chromium, tmp_path):
-    rows = tour.read_gallery(GALLERY)
-    assert set(rows) == set(dynmodels.names())
+    rows = gallery.read_gallery(GALLERY)
+    assert set(rows) <= set(dynmodels.names())  # a plant without a video yet has no row (tests/test_tour.py)
     t0 = time.perf_counter()
     errors, failed = [], []
     with sync_playwright() as pw:

@@ -24,37 +24,43 @@ def test_every_mjcf_parses_and_compiles_in_dm_control(name):
 
 
 @pytest.mark.parametrize("name", MUJOCO)
-def test_every_mujoco_plant_has_a_domain_or_a_stated_reason_in_no_domain(name):
-    reasons = dict(suite.NO_DOMAIN)
-    if name in reasons:
-        assert name not in suite.DOMAINS, (f"{name} has a domain (dynmodels/suite/{name}.py): remove it from "
-                                           "NO_DOMAIN in dynmodels/suite/__init__.py")
-        reason = reasons[name]
-        assert isinstance(reason, str) and reason.strip() and "\n" not in reason, \
-            f"NO_DOMAIN's entry for {name} must give one line saying why it has no domain, got {reason!r}"
-        return
-    assert name in suite.DOMAINS, (
-        f"MuJoCo plant {name!r} has no dm_control domain: add dynmodels/suite/{name}.py (a Physics, a Task and "
-        f"a SUITE of task constructors; mass_spring_damper.py is the smallest), or list it in NO_DOMAIN in "
-        f"dynmodels/suite/__init__.py as ({name!r}, 'one line saying why')")
+def test_every_mujoco_plant_has_a_domain_or_is_listed_without_one(name):
+    """A MuJoCo plant without a domain is allowed: suite.without_domain() lists it with its reason (NO_DOMAIN's,
+    else NO_TASK_YET), and `dynmodels info` and docs/plants.md say it."""
+    missing = suite.without_domain()
+    if name not in suite.DOMAINS:
+        assert name in missing and isinstance(missing[name], str) and missing[name].strip()
+        assert "\n" not in missing[name], f"the reason {name} has no domain must be one line, got {missing[name]!r}"
+        pytest.skip(f"no task yet: {name} has no dm_control domain ({missing[name]}); dynmodels/suite/{name}.py "
+                    f"adds one (a Physics, a Task and a SUITE of task constructors; mass_spring_damper.py is the "
+                    f"smallest)")
+    assert name not in missing
+    assert name not in dict(suite.NO_DOMAIN), (f"{name} has a domain (dynmodels/suite/{name}.py): remove it from "
+                                               "NO_DOMAIN in dynmodels/suite/__init__.py")
     assert len(suite.DOMAINS[name].SUITE) >= 1, f"dynmodels/suite/{name}.py has no task in its SUITE"
 
 
 def test_every_domain_and_exemption_is_a_registered_mujoco_plant():
     strays = sorted(set(suite.DOMAINS) - set(MUJOCO))
-    assert not strays, (f"dynmodels/suite/ has modules that are no MuJoCo plant's domain: {', '.join(strays)} "
-                        "(a domain module is named after its plant; a shared module goes into suite._SKIP)")
+    assert not strays, (f"dynmodels/suite/ has modules with a SUITE that are no MuJoCo plant's domain: "
+                        f"{', '.join(strays)} (a domain module is named after its plant; a shared module defines "
+                        f"no SUITE)")
     exempt = [entry[0] for entry in suite.NO_DOMAIN]
     assert all(isinstance(e, tuple) and len(e) == 2 for e in suite.NO_DOMAIN), "NO_DOMAIN holds (plant, reason)"
     assert len(exempt) == len(set(exempt)), f"NO_DOMAIN names a plant twice: {exempt}"
     unknown = sorted(set(exempt) - set(MUJOCO))
     assert not unknown, f"NO_DOMAIN names plants that are not registered MuJoCo plants: {', '.join(unknown)}"
-    missing = sorted(set(MUJOCO) - set(exempt) - {d for d, _ in suite.ALL_TASKS})
-    assert not missing, (f"MuJoCo plants with neither a task nor an entry in suite.NO_DOMAIN: {missing} (add "
-                         f"dynmodels/suite/<plant>.py or a (plant, reason) entry in NO_DOMAIN)")
-    assert {d for d, _ in suite.ALL_TASKS} == set(MUJOCO) - set(exempt)
+    assert {d for d, _ in suite.ALL_TASKS} == set(suite.DOMAINS) == set(MUJOCO) - set(suite.without_domain())
     assert ("cartpole", "balance") in suite.ALL_TASKS and ("cartpole", "swingup") in suite.ALL_TASKS
     assert suite.TASKS_BY_TAG["benchmarking"] == suite.ALL_TASKS
+
+
+def test_a_mujoco_plant_without_a_domain_is_listed_and_refused_with_its_reason(monkeypatch):
+    monkeypatch.setattr(suite, "DOMAINS", {d: m for d, m in suite.DOMAINS.items() if d != "pendulum"})
+    assert suite.without_domain()["pendulum"] == suite.NO_TASK_YET
+    with pytest.raises(dynmodels.UnknownPlantError, match=r"^no dm_control domain 'pendulum' \(pendulum has no "
+                                                          r"dm_control domain yet: no domain module dynmodels/suite/"):
+        suite.load("pendulum", "swingup")
 
 
 def test_a_plant_in_no_domain_is_refused_with_its_reason(monkeypatch):

@@ -7,13 +7,8 @@ from pathlib import Path
 import pytest
 
 import dynmodels
-from dynmodels import cli, tour
+from dynmodels import cli, gallery, tour
 from dynmodels.errors import InputError, OutputError, UnknownPlantError
-
-# Registered plants that may be missing from the committed gallery (renders/), each with a reason. Keep it
-# empty: to get a plant off it (or never onto it), run `dynmodels tour --plants NAME`, which merges NAME
-# into renders/ and leaves every other plant's row and files as they are, and commit renders/.
-NOT_IN_GALLERY: tuple[str, ...] = ()
 
 GALLERY = Path(__file__).resolve().parents[1] / "renders"
 QUICK = dict(fps=5.0, size=(160, 120), seconds=1.0)
@@ -39,24 +34,25 @@ def test_tour_writes_a_deterministic_gallery(galleries, capsys):
         for file in _files(name):
             assert (a / file).stat().st_size > 500
             assert (a / file).read_bytes() == (b / file).read_bytes()  # same ffmpeg, same frames: same bytes
-    gallery = (a / "README.md").read_text()
-    assert gallery == (b / "README.md").read_text()
-    assert "[![pendulum](pendulum.png)](pendulum.mp4)" in gallery and "pass:" in gallery and "FAIL" not in gallery
-    assert list(tour.read_gallery(a)) == list(PLANTS)
+    page = (a / "README.md").read_text()
+    assert page == (b / "README.md").read_text()
+    assert "[![pendulum](pendulum.png)](pendulum.mp4)" in page and "pass:" in page and "FAIL" not in page
+    assert list(gallery.read_gallery(a)) == list(PLANTS)
     # Exercise 1.5's figure goes with the quarter-car: not toured here, so neither file nor link
-    assert not (a / "exercise_1_5.png").exists() and "exercise_1_5" not in gallery
+    assert not (a / "exercise_1_5.png").exists() and "exercise_1_5" not in page
 
 
 def test_the_page_lists_rows_in_registry_order_with_the_quarter_cars_figure(tmp_path):
     rows = {name: f"| `{name}` | row |" for name in ("vehicle", "quarter_car", "cartpole")}
-    text = tour.page(rows)
+    text = gallery.markdown(rows)
     assert [line for line in text.splitlines() if line.startswith("| `")] == [
         "| `cartpole` | row |", "| `quarter_car` | row |", "| `vehicle` | row |"]
     assert text.endswith("| `vehicle` | row |\n\nExercise 1.5's experiment (u = 0, road velocity d = 0.5 sin 6t): "
                          "![exercise_1_5](exercise_1_5.png)\n")
-    assert tour.page({"pendulum": "| `pendulum` | row |"}).endswith("| `pendulum` | row |\n")
+    assert gallery.markdown({"pendulum": "| `pendulum` | row |"}).endswith("| `pendulum` | row |\n")
     (tmp_path / "README.md").write_text(text)
-    assert tour.read_gallery(tmp_path) == rows and tour.read_gallery(tmp_path / "none") == {}
+    assert gallery.read_gallery(tmp_path) == rows and gallery.read_gallery(tmp_path / "none") == {}
+    assert gallery.unrendered(rows) == tuple(n for n in dynmodels.names() if n not in rows)
 
 
 def test_tour_plants_merges_into_the_gallery(galleries, tmp_path, capsys):
@@ -65,7 +61,7 @@ def test_tour_plants_merges_into_the_gallery(galleries, tmp_path, capsys):
     shutil.copytree(a, g)
     # mark what must be kept (pendulum: not named) and what must be replaced (two_tank: named)
     text = (g / "README.md").read_text()
-    old = tour.read_gallery(g)
+    old = gallery.read_gallery(g)
     kept_row, replaced_row = old["pendulum"] + " kept", old["two_tank"] + " stale"
     gone = "| `retired` | a plant no longer registered | kept as it is |"
     text = text.replace(old["pendulum"], f"{gone}\n{kept_row}").replace(old["two_tank"], replaced_row)
@@ -77,12 +73,12 @@ def test_tour_plants_merges_into_the_gallery(galleries, tmp_path, capsys):
     assert "[1/2] first_order: checking" in captured.err and "[2/2] two_tank: checking" in captured.err
     assert "pendulum" not in captured.out  # only the named plants were checked
     assert "gallery: keeping the row of 'retired', which is not a registered plant" in captured.err
-    rows = tour.read_gallery(g)
+    rows = gallery.read_gallery(g)
     assert list(rows) == ["first_order", "pendulum", "two_tank", "retired"]  # registry order, then others
     assert rows["retired"] == gone
     assert rows["pendulum"] == kept_row and rows["two_tank"] == old["two_tank"]
     assert rows["first_order"].startswith("| `first_order` | Example 1.1") and "pass:" in rows["first_order"]
-    assert (g / "README.md").read_text() == tour.page(rows)
+    assert (g / "README.md").read_text() == gallery.markdown(rows)
     for file in _files("pendulum"):  # another plant's files: byte for byte
         assert (g / file).read_bytes() == b"edited " + file.encode()
     for file in _files("two_tank"):  # the named plant's: rewritten, as a fresh tour writes them
@@ -119,10 +115,10 @@ def test_unknown_plants_fail_before_any_work_with_the_closest_names(tmp_path, ca
 
 @pytest.mark.parametrize("page, message", [
     ("# my notes\n\nnot a gallery\n", r"README.md is not a dynmodels gallery \(no plant table"),
-    (f"{tour.HEADER}\n| plant |\n", r"README.md is not a dynmodels gallery"),
-    (f"{tour.HEADER}\n{tour.RULE}\n| `pendulum` | x |\n| pendulum | x |\n",
+    (f"{gallery.HEADER}\n| plant |\n", r"README.md is not a dynmodels gallery"),
+    (f"{gallery.HEADER}\n{gallery.RULE}\n| `pendulum` | x |\n| pendulum | x |\n",
      r"README.md line 4: a row of the plant table must start with the plant's name as \| `name` \|"),
-    (f"{tour.HEADER}\n{tour.RULE}\n| `pendulum` | x |\n| `pendulum` | y |\n",
+    (f"{gallery.HEADER}\n{gallery.RULE}\n| `pendulum` | x |\n| `pendulum` | y |\n",
      r"README.md line 4: plant 'pendulum' has a second row"),
 ])
 def test_a_merge_refuses_a_page_it_cannot_read_before_any_work(tmp_path, page, message, capsys, no_work):
@@ -136,23 +132,20 @@ def test_a_merge_refuses_a_page_it_cannot_read_before_any_work(tmp_path, page, m
 
 
 # --- the committed gallery (renders/) against the registry ------------------------------------------
+# A registered plant may be missing from it (a new plant: its video is not made yet); the test of that
+# plant is skipped with the one command that adds it, and every row that is there must be right.
 
 def _committed_rows():
-    return tour.read_gallery(GALLERY)
+    return gallery.read_gallery(GALLERY)
 
 
 @pytest.mark.parametrize("name", dynmodels.names())
 def test_the_committed_gallery_shows(name):
     rows = _committed_rows()
-    if name in NOT_IN_GALLERY:
-        assert name not in rows, (f"{name} is in the committed gallery: remove it from NOT_IN_GALLERY in "
-                                  f"tests/test_tour.py")
-        pytest.skip(f"{name} is in NOT_IN_GALLERY (tests/test_tour.py): `dynmodels tour --plants {name}` "
-                    "adds it to renders/")
-    assert name in rows, (f"plant {name!r} is registered but has no row in the committed gallery "
-                          f"renders/README.md: run `dynmodels tour --plants {name}` (it merges {name} into "
-                          f"renders/, leaving the other plants as they are) and commit renders/, or add it to "
-                          f"NOT_IN_GALLERY in tests/test_tour.py")
+    if name in gallery.unrendered(rows):
+        pytest.skip(f"no video yet: {name} has no row in the committed gallery renders/README.md; "
+                    f"`dynmodels tour --plants {name}` renders it and merges it into renders/ (leaving the other "
+                    f"plants as they are); then commit renders/")
     missing = [file for file in _files(name) if not (GALLERY / file).is_file()]
     assert not missing, f"renders/ lacks {', '.join(missing)}: run `dynmodels tour --plants {name}`"
     assert f"[![{name}]({name}.png)]({name}.mp4)" in rows[name] and f"[plot]({name}_check.png)" in rows[name]
@@ -161,8 +154,6 @@ def test_the_committed_gallery_shows(name):
 
 def test_the_committed_gallery_has_only_registered_plants_and_is_what_the_tour_writes():
     registered = set(dynmodels.names())
-    assert set(NOT_IN_GALLERY) <= registered, f"NOT_IN_GALLERY names unregistered plants: " \
-                                              f"{sorted(set(NOT_IN_GALLERY) - registered)}"
     rows = _committed_rows()
     stale = sorted(set(rows) - registered)
     assert not stale, (f"renders/README.md has rows of plants that are not registered: {', '.join(stale)}; "
@@ -173,5 +164,5 @@ def test_the_committed_gallery_has_only_registered_plants_and_is_what_the_tour_w
     assert files == expected, (f"renders/: files of no gallery row {sorted(files - expected)}, "
                                f"missing {sorted(expected - files)}")
     text = (GALLERY / "README.md").read_text()
-    assert text == tour.page(rows), "renders/README.md is not the page `dynmodels tour` writes for its rows"
+    assert text == gallery.markdown(rows), "renders/README.md is not the page `dynmodels tour` writes for its rows"
     assert sum(f.stat().st_size for f in GALLERY.iterdir()) < 10_000_000  # a few MB

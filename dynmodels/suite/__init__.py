@@ -6,8 +6,10 @@
     (('cartpole', 'balance'), ('cartpole', 'swingup'))
 
 One module a plant (a domain), found by existing (``dynmodels/suite/<plant>.py``): a ``Physics`` subclass
-with named accessors, small ``Task`` classes and a tagged ``SUITE`` of task constructors. Every MuJoCo
-plant has a domain or is listed in ``NO_DOMAIN`` with its reason (tests/test_suite.py asserts it). The
+with named accessors, small ``Task`` classes and a tagged ``SUITE`` of task constructors; a module of this
+package is a domain when it defines a ``SUITE`` (``base`` and ``control`` are what the domains share). A
+MuJoCo plant without a domain is allowed: ``without_domain()`` lists it, with its reason from
+``NO_DOMAIN`` where one is given (docs/plants.md and ``dynmodels info`` show it; ``load`` quotes it). The
 physics is the Plant's own MjModel: ``task_kwargs`` may carry ``preset`` and ``params`` (as for
 ``dynmodels.load``), ``random`` (None, an integer seed, a numpy RandomState or Generator) and
 ``time_limit`` (seconds > 0); ``environment_kwargs`` those of dm_control's ``control.Environment``
@@ -22,21 +24,42 @@ import pkgutil
 
 import numpy as np
 
-import dynmodels as _dynmodels  # importing dynmodels first chose the headless GL backend
-
+# No `import dynmodels` for the headless GL backend: importing this package ran dynmodels/__init__.py
+# first (as importing any submodule of dynmodels does), and that chose it before mujoco was imported.
+from .. import plants
 from ..errors import InputError, UnknownPlantError
 from ..params import closest
+from ..plant import MujocoPlant
 from . import base
 
-_SKIP = {"base"}  # the shared layer; every other module is a domain
-
-# The MuJoCo plants without a dm_control domain, each as (plant, why: one line). Keep it empty: a new
-# MuJoCo plant gets dynmodels/suite/<plant>.py (a Physics, a Task and a SUITE, as in mass_spring_damper.py)
-# or an entry here; `load` quotes the reason.
+# Why a MuJoCo plant has no dm_control domain, where there is more to say than NO_TASK_YET: (plant, why:
+# one line). A new MuJoCo plant needs no entry: without a domain module it is listed with NO_TASK_YET.
 NO_DOMAIN: tuple[tuple[str, str], ...] = ()
+NO_TASK_YET = "no domain module dynmodels/suite/<plant>.py yet"
 
-DOMAINS = {info.name: importlib.import_module(f"{__name__}.{info.name}")
-           for info in pkgutil.iter_modules(__path__) if info.name not in _SKIP}
+# Every module that defines a SUITE is a domain (base and control, the shared ones, define none).
+DOMAINS = {name: module for name, module in
+           ((info.name, importlib.import_module(f"{__name__}.{info.name}")) for info in pkgutil.iter_modules(__path__))
+           if hasattr(module, "SUITE")}
+
+
+def without_domain() -> dict[str, str]:
+    """The registered MuJoCo plants that have no dm_control domain, each with why.
+
+    Returns
+    -------
+    dict of str to str
+        Plant name -> its reason: its entry in ``NO_DOMAIN``, else ``NO_TASK_YET``; in registry order.
+
+    Examples
+    --------
+    >>> from dynmodels import suite
+    >>> "pendulum" in suite.without_domain()  # it has dynmodels/suite/pendulum.py
+    False
+    """
+    reasons = dict(NO_DOMAIN)
+    return {name: reasons.get(name, NO_TASK_YET) for name, cls in plants.registry().items()
+            if issubclass(cls, MujocoPlant) and name not in DOMAINS}
 
 
 def _tagged(tag: str | None) -> tuple[tuple[str, str], ...]:
@@ -114,10 +137,10 @@ def load(plant: str, task: str, task_kwargs=None, environment_kwargs=None, visua
     True
     """
     if not isinstance(plant, str) or plant not in DOMAINS:
-        hint = ""
-        if isinstance(plant, str) and plant in dict(NO_DOMAIN):
-            hint = f" ({plant} has no dm_control domain yet: {dict(NO_DOMAIN)[plant]})"
-        elif isinstance(plant, str) and plant in _dynmodels.names():
+        hint, missing = "", without_domain()
+        if isinstance(plant, str) and plant in missing:
+            hint = f" ({plant} has no dm_control domain yet: {missing[plant]})"
+        elif isinstance(plant, str) and plant in plants.names():
             hint = f" ({plant} is integrated by scipy, not MuJoCo, and has no dm_control domain)"
         name = plant if isinstance(plant, str) else ""
         raise UnknownPlantError(f"no dm_control domain {plant!r}{hint or closest(name, DOMAINS)}; domains: "

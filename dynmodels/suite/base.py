@@ -24,10 +24,10 @@ from dm_control.suite import base
 from dm_control.utils import rewards
 from dm_env import specs
 
-import dynmodels
-
+from .. import plants
 from ..errors import DynmodelsError, InputError, ParameterError
 from ..params import closest, resolve
+from ..plant import MujocoPlant
 
 # control.Environment's own keyword arguments (all but physics and task), read from dm_control itself.
 ENVIRONMENT_KWARGS = tuple(name for name in inspect.signature(control.Environment.__init__).parameters
@@ -246,7 +246,7 @@ def check_task_kwargs(constructor, task_kwargs, label: str) -> dict:
 
 
 def _check_plant_arguments(domain: str, label: str, preset, params) -> None:
-    plant = dynmodels.plant_class(domain)
+    plant = plants.plant_class(domain)
     if preset is not None and not isinstance(preset, str):
         presets = f"None or one of {', '.join(plant.presets)}" if plant.presets else f"None ({domain} has no presets)"
         raise ParameterError(f"{label}: preset must be {presets}, got {preset!r}")
@@ -350,7 +350,7 @@ def check_robustness(domain: str, label: str, preset=None, params=None, randomiz
     >>> base.check_robustness("pendulum", "pendulum swingup", randomize={"M": 0.2}).widths
     {'M': 0.2}
     """
-    cls = dynmodels.plant_class(domain)
+    cls = plants.plant_class(domain)
     by_name = {p.name: p for p in cls.parameters}
     if randomize is None:
         widths = {}
@@ -461,7 +461,7 @@ class Physics(mujoco.Physics):
     """A dm_control Physics of a dynmodels plant. ``plant`` is the Plant whose model this is (one source:
     its parameters are the physics' parameters)."""
 
-    plant: dynmodels.MujocoPlant
+    plant: MujocoPlant
 
     @classmethod
     def from_plant(cls, plant):
@@ -799,7 +799,7 @@ class Task(base.Task):
         if widths:
             nominal = self.nominal.params
             self.drawn = {name: nominal[name] * (1 + w * self.random.uniform(-1.0, 1.0)) for name, w in widths.items()}
-            physics.use_plant(dynmodels.load(self.nominal.name, self.nominal.preset, **{**nominal, **self.drawn}))
+            physics.use_plant(plants.load(self.nominal.name, self.nominal.preset, **{**nominal, **self.drawn}))
         self.start_episode(physics)
         physics.set_book_state(self.initial_state(physics))
         super().initialize_episode(physics)

@@ -5,8 +5,7 @@ from collections.abc import Callable
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -77,7 +76,7 @@ class Balance(base.Task):
 @base.checked_task
 def balance(time_limit=10.0, random=None, preset=None, params=None, push=0.0, environment_kwargs=None):
     push = base.check_sigma(push, "push", "cartpole balance")  # before the plant compiles
-    plant = dynmodels.load("cartpole", preset, **(params or {}))
+    plant = plants.load("cartpole", preset, **(params or {}))
     return base.environment(plant, Physics, Balance(False, push, random), time_limit, 0.01, environment_kwargs)
 
 
@@ -85,7 +84,7 @@ def balance(time_limit=10.0, random=None, preset=None, params=None, push=0.0, en
 @base.checked_task
 def swingup(time_limit=10.0, random=None, preset=None, params=None, push=0.0, environment_kwargs=None):
     push = base.check_sigma(push, "push", "cartpole swingup")
-    plant = dynmodels.load("cartpole", preset, **(params or {}))
+    plant = plants.load("cartpole", preset, **(params or {}))
     return base.environment(plant, Physics, Balance(True, push, random), time_limit, 0.01, environment_kwargs)
 
 

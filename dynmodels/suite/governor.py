@@ -5,8 +5,7 @@ from collections.abc import Callable
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -66,7 +65,7 @@ class SpeedRegulation(base.Task):
 @SUITE.add("benchmarking")
 @base.checked_task
 def speed_regulation(time_limit=30.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("governor", preset, **(params or {}))
+    plant = plants.load("governor", preset, **(params or {}))
     return base.environment(plant, Physics, SpeedRegulation(random=random), time_limit, 0.05,
                             environment_kwargs)
 

@@ -3,11 +3,10 @@
 import numpy as np
 from dm_control.utils import containers
 
-import dynmodels
-
-from .. import baselines
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
+from .control import set_point_lqr
 
 SUITE = containers.TaggedTasks()
 
@@ -42,7 +41,7 @@ class Position(base.SetPoint):
 @SUITE.add("benchmarking")
 @base.checked_task
 def position(time_limit=5.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("machine_tool", preset, **(params or {}))
+    plant = plants.load("machine_tool", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.005, environment_kwargs)
 
 
@@ -62,4 +61,4 @@ def baseline(task: str, env):
     p, margin = env.physics.plant.params, env.task.margin
     top = env.task.scale[0] / (p["c_m"] + p["N"] ** 2 * p["c_l"])  # the motor's top speed at full torque
     Q = np.diag([(p["N"] / margin) ** 2, 1 / top**2, 1 / margin**2, 1 / (p["N"] * top) ** 2])
-    return baselines.set_point_lqr(env, "theta_l", Q)
+    return set_point_lqr(env, "theta_l", Q)

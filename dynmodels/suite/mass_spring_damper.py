@@ -3,11 +3,10 @@
 import numpy as np
 from dm_control.utils import containers
 
-import dynmodels
-
-from .. import baselines
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
+from .control import set_point_lqr
 
 SUITE = containers.TaggedTasks()
 
@@ -38,7 +37,7 @@ class Hold(base.SetPoint):
 @SUITE.add("benchmarking")
 @base.checked_task
 def hold(time_limit=5.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("mass_spring_damper", preset, **(params or {}))
+    plant = plants.load("mass_spring_damper", preset, **(params or {}))
     return base.environment(plant, Physics, Hold(random=random), time_limit, 0.01, environment_kwargs)
 
 
@@ -53,4 +52,4 @@ def baseline(task: str, env):
     that holds the spring there), so u = F* - K_lqr (x - x*)."""
     if task != "hold":
         raise UnknownPlantError(f"no baseline for mass_spring_damper task {task!r}; tasks: hold")
-    return baselines.set_point_lqr(env, "x", np.diag([1 / env.task.margin**2, 1.0]))
+    return set_point_lqr(env, "x", np.diag([1 / env.task.margin**2, 1.0]))

@@ -5,8 +5,7 @@ from collections.abc import Callable
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -47,7 +46,7 @@ class SwingUp(base.Task):
 @SUITE.add("benchmarking")
 @base.checked_task
 def swingup(time_limit=20.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("pendulum", preset, **(params or {}))
+    plant = plants.load("pendulum", preset, **(params or {}))
     p = plant.params
     task = SwingUp(p["M"] * p["g"] * p["l"] / 3, random=random)
     return base.environment(plant, Physics, task, time_limit, 0.02, environment_kwargs)

@@ -3,8 +3,7 @@
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -83,7 +82,7 @@ class RideComfort(base.Task):
 @SUITE.add("benchmarking")
 @base.checked_task
 def ride_comfort(time_limit=5.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("quarter_car", preset, **(params or {}))
+    plant = plants.load("quarter_car", preset, **(params or {}))
     return base.environment(plant, Physics, RideComfort(random=random), time_limit, 0.01, environment_kwargs)
 
 

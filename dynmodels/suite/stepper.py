@@ -5,8 +5,7 @@ from collections.abc import Callable
 import numpy as np
 from dm_control.utils import containers
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -36,7 +35,7 @@ class Position(base.SetPoint):
 @SUITE.add("benchmarking")
 @base.checked_task
 def position(time_limit=1.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("stepper", preset, **(params or {}))
+    plant = plants.load("stepper", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.001, environment_kwargs)
 
 

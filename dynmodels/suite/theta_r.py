@@ -5,8 +5,7 @@ from collections.abc import Callable
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -48,7 +47,7 @@ class Reach(base.Task):
 @SUITE.add("benchmarking")
 @base.checked_task
 def reach(time_limit=10.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("theta_r", preset, **(params or {}))
+    plant = plants.load("theta_r", preset, **(params or {}))
     return base.environment(plant, Physics, Reach(random=random), time_limit, 0.02, environment_kwargs)
 
 

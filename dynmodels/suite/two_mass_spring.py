@@ -3,11 +3,10 @@
 import numpy as np
 from dm_control.utils import containers
 
-import dynmodels
-
-from .. import baselines
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
+from .control import set_point_lqr
 
 SUITE = containers.TaggedTasks()
 
@@ -39,7 +38,7 @@ class Position(base.SetPoint):
 @SUITE.add("benchmarking")
 @base.checked_task
 def position(time_limit=20.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("two_mass_spring", preset, **(params or {}))
+    plant = plants.load("two_mass_spring", preset, **(params or {}))
     return base.environment(plant, Physics, Position(random=random), time_limit, 0.05, environment_kwargs)
 
 
@@ -55,4 +54,4 @@ def baseline(task: str, env):
     if task != "position":
         raise UnknownPlantError(f"no baseline for two_mass_spring task {task!r}; tasks: position")
     margin = env.task.margin
-    return baselines.set_point_lqr(env, "x2", np.diag([1 / margin**2, 1.0, 1 / margin**2, 1.0]))
+    return set_point_lqr(env, "x2", np.diag([1 / margin**2, 1.0, 1 / margin**2, 1.0]))

@@ -3,8 +3,7 @@
 import numpy as np
 from dm_control.utils import containers, rewards
 
-import dynmodels
-
+from .. import plants
 from ..errors import UnknownPlantError
 from . import base
 
@@ -55,7 +54,7 @@ class LaneChange(base.Task):
 @SUITE.add("benchmarking")
 @base.checked_task
 def lane_change(time_limit=8.0, random=None, preset=None, params=None, environment_kwargs=None):
-    plant = dynmodels.load("vehicle", preset, **(params or {}))
+    plant = plants.load("vehicle", preset, **(params or {}))
     return base.environment(plant, Physics, LaneChange(random=random), time_limit, 0.02, environment_kwargs)
 
 
