@@ -15,28 +15,27 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+# The figures' DPI, styles and error floor are dynmodels.drawspec's (a plant's own book figure draws with them
+# too), MAX_FRAMES is dynmodels.videoargs': plot.<name> reaches them as before.
 from .checkspec import spec
+from .drawspec import BOOK_STYLE, DPI, REF_STYLE, SIM_STYLE, abs_error
+from .drawspec import ERROR_FLOOR as ERROR_FLOOR
 from .errors import InputError
 from .files import check_output, write_atomic
 from .plant import MujocoPlant, OdePlant, Plant
+from .plants import figure_owner, plant_class, registry
 from .trajectory import Trajectory
+from .videoargs import MAX_FRAMES as MAX_FRAMES
+from .videoargs import check_frames, check_video_args
 
-DPI = 100
-ERROR_FLOOR = 1e-17  # |error| below this (exact zeros: a state copied from x0) is drawn at the floor
-MAX_FRAMES = 3000  # animate's frames are held in memory: 3000 at 640 x 480 are 2.8 GB
 MAX_POINTS = 4000  # the most samples a line of an animation draws (a stepper run has 10^4 per 0.5 s)
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-# Colours: MuJoCo (or scipy's simulation) solid blue; the reference it is checked against dashed red;
-# the book's design model of a truth-model plant dotted green.
-SIM_STYLE = {"color": "C0", "linestyle": "-", "linewidth": 1.6}
-REF_STYLE = {"color": "C3", "linestyle": "--", "linewidth": 1.4}
-BOOK_STYLE = {"color": "C2", "linestyle": ":", "linewidth": 1.6}
 
 
 # --- labels -----------------------------------------------------------------------------------------
@@ -118,10 +117,6 @@ def compare_data(plant: Plant, x0=None, t_final=None, u=None, dt=None) -> list[t
     return out
 
 
-def abs_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.maximum(np.abs(a - b), ERROR_FLOOR)  # a log axis cannot show 0
-
-
 def compare(plant: Plant, x0=None, t_final=None, u=None, dt=None) -> Figure:
     """One row per state: the simulation (MuJoCo, or scipy for an OdePlant) solid, the reference
     dashed (and, for a truth-model plant, the book's design model dotted); a last row with
@@ -186,12 +181,9 @@ def plot(name: str, path, preset: str | None = None, *, x0=None, t_final=None, d
     """Draw plant ``name``'s ``compare`` (``dynmodels.load(name, preset, **params)``), or, where ``name`` is
     one of the book's figures that a plant offers (``Plant.figures``: the quarter car's
     ``exercise_1_5``), that plant's ``figure(name)``; save it at ``path`` (.png). Returns the path."""
-    from . import load
-    from .plants import figure_owner, registry
-
     path = _png_path(path)  # before the run: a bad path should not cost a simulation
     if name in registry():
-        fig = compare(load(name, preset, **params), x0=x0, t_final=t_final, dt=dt)
+        fig = compare(plant_class(name)(preset, **params), x0=x0, t_final=t_final, dt=dt)
     else:
         owner = figure_owner(name)
         if x0 is not None or t_final is not None or dt is not None:
@@ -231,15 +223,10 @@ def animate(plant: Plant, x0=None, t_final=None, u=None, fps=20, size=(640, 480)
     x0 None: the plant's x0; u None: ``default_input``; t_final None: the plant's."""
     if not isinstance(plant, Plant):
         raise InputError(f"plant must be a dynmodels Plant (dynmodels.load(name)), got {plant!r}")
-    from .render import check_video_args
-
     fps, width, height = check_video_args(fps, size)
     t_run = plant.t_final if t_final is None else t_final
     if isinstance(t_run, (int, float, np.number)) and math.isfinite(t_run) and t_run > 0:
-        n_frames = round(t_run * fps) + 1
-        if n_frames > MAX_FRAMES:
-            raise InputError(f"t_final * fps = {t_run:g} * {fps:g} gives {n_frames} frames, more than "
-                             f"{MAX_FRAMES} (the frames are held in memory); lower fps or t_final")
+        check_frames(t_run, fps, names=("t_final", "fps"))  # else simulate says what is wrong with t_final
     traj = plant.simulate(x0=x0, t_final=t_final, u=default_input(plant, t_final) if u is None else u)
     t_end = float(traj.t[-1] - traj.t[0])
     n_frames = round(t_end * fps) + 1
@@ -247,8 +234,24 @@ def animate(plant: Plant, x0=None, t_final=None, u=None, fps=20, size=(640, 480)
     index = np.clip(np.rint(times / traj.dt).astype(int), 0, len(traj.t) - 1)
     # A line draws at most MAX_POINTS samples (plus the current one): a long fine run stays cheap.
     drawn = np.unique(np.linspace(0, len(traj.t) - 1, min(len(traj.t), MAX_POINTS)).astype(int))
-    px, py, px_name, py_name = _phase(plant, traj)
+    phase = _phase(plant, traj)
+    canvas, artists = _animation_figure(plant, traj, phase, drawn, width, height)
+    return _blit(canvas, artists, traj, phase[:2], drawn, index, times, (width, height))
 
+
+class _Artists(NamedTuple):
+    """What an animation's frame moves: per state a line and its head, the phase trail and point, the clock."""
+    series: list
+    heads: list
+    trail: object
+    point: object
+    clock: object
+
+
+def _animation_figure(plant: Plant, traj: Trajectory, phase, drawn, width: int, height: int):
+    """(canvas, the moving artists) of ``animate``'s figure, width x height pixels: the axes, labels and the
+    faint whole path drawn, the moving artists empty and animated (drawn by ``_blit`` alone)."""
+    px, py, px_name, py_name = phase
     # +1e-6: figsize * dpi must not round down to one pixel less than asked (w / 100 * 100 < w for some w)
     fig = Figure(figsize=((width + 1e-6) / DPI, (height + 1e-6) / DPI), dpi=DPI)
     canvas = FigureCanvasAgg(fig)
@@ -274,25 +277,37 @@ def animate(plant: Plant, x0=None, t_final=None, u=None, fps=20, size=(640, 480)
     # two short lines: small frames (the gallery's 480 px) must hold the whole title
     fig.suptitle(f"{plant.name}: {plant.title}\nZak, {plant.section}, {_eq(plant)}", fontsize="small")
     clock = fig.text(0.5, 0.845, "", ha="center", fontsize="small")
-
-    # Blitting: the static part (axes, ticks, labels, the faint path) is drawn once and restored before
-    # each frame, and only the moving artists are drawn over it (several times faster than a full draw).
-    moving = series + heads + [trail, point, clock]
-    for a in moving:
+    artists = _Artists(series, heads, trail, point, clock)
+    for a in _moving(artists):
         a.set_animated(True)
-    canvas.draw()
-    background = canvas.copy_from_bbox(fig.bbox)
-    renderer = canvas.get_renderer()
+    return canvas, artists
 
+
+def _moving(artists: _Artists) -> list:
+    return artists.series + artists.heads + [artists.trail, artists.point, artists.clock]
+
+
+def _blit(canvas, artists: _Artists, traj: Trajectory, phase, drawn, index, times, size) -> list[np.ndarray]:
+    """The frames, each ``size`` (width, height): frame k shows the run up to sample index[k] at the clock's
+    times[k].
+
+    Blitting: the static part (axes, ticks, labels, the faint path) is drawn once and restored before each
+    frame, and only the moving artists are drawn over it (several times faster than a full draw)."""
+    px, py = phase
+    width, height = size
+    moving = _moving(artists)
+    canvas.draw()
+    background = canvas.copy_from_bbox(canvas.figure.bbox)
+    renderer = canvas.get_renderer()
     frames = []
     for k, i in enumerate(index):
         shown = np.append(drawn[drawn < i], i)
-        for j, (line, head) in enumerate(zip(series, heads)):
+        for j, (line, head) in enumerate(zip(artists.series, artists.heads)):
             line.set_data(traj.t[shown], traj.x[shown, j])
             head.set_data([traj.t[i]], [traj.x[i, j]])
-        trail.set_data(px[shown], py[shown])
-        point.set_data([px[i]], [py[i]])
-        clock.set_text(f"t = {times[k]:.2f}")
+        artists.trail.set_data(px[shown], py[shown])
+        artists.point.set_data([px[i]], [py[i]])
+        artists.clock.set_text(f"t = {times[k]:.2f}")
         canvas.restore_region(background)
         for a in moving:
             a.draw(renderer)

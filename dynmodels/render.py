@@ -5,7 +5,9 @@ imageio-ffmpeg package), whole or not at all.
 Visual settings (mjcf/common/visual.xml): a 1024 shadow map, four times faster than MuJoCo's default 4096
 on this CPU renderer, with a headlight, a gradient skybox and a checker floor; whole videos at 640x480 run
 at 4-13 frames/s here (benchmarks/render.py). A fast plant's video plays in slow motion (its
-``video_speed``, simulated seconds per second of video: the stepper's 0.1), the same run's steps.
+draw spec's ``video_speed``, simulated seconds per second of video: the stepper's 0.1), the same run's
+steps. What a video draws besides the model's geoms (springs, arrows, a trace, colours, the camera) is
+the plant's ``dynmodels.drawspec.DrawSpec``; the video's arguments are checked by ``dynmodels.videoargs``.
 """
 
 from __future__ import annotations
@@ -19,12 +21,16 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from . import limits, mjwarn
+from . import drawspec, mjwarn
 from .errors import DynmodelsError, InputError, SimulationError
 from .files import atomic_path, check_output
 from .inputs import prepare
 from .plant import MujocoPlant
 from .sim import check_step, set_state, step
+from .videoargs import check_budget, check_even, check_frames, check_video_args, frame_count, video_speed
+
+# check_budget, check_even, check_video_args, frame_count and video_speed are dynmodels.videoargs' (plot checks
+# its arguments there too); cli and tour call them as render.<name>
 
 SUFFIXES = (".mp4", ".gif")
 
@@ -53,57 +59,6 @@ def probe(backend: str) -> str | None:
     return lines[-1] if lines else f"exit status {done.returncode}"
 
 
-def check_video_args(fps, size, seconds=None, names=("fps", "size", "seconds")):
-    """Checked (fps, width, height); ``seconds`` (None: the plant's) a finite number > 0. The one check
-    of a video's fps and size, for renders, animated plots and the CLI (``names``: what the messages
-    call them, e.g. --fps, --size, --t-final)."""
-    rate, pixels, length = names
-    try:
-        fps = float(fps)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{rate} must be a number of frames per second, got {fps!r}") from None
-    try:
-        width, height = size
-        if isinstance(width, (bool, np.bool_)) or isinstance(height, (bool, np.bool_)) \
-                or width != int(width) or height != int(height):
-            raise ValueError
-        width, height = int(width), int(height)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{pixels} must be (width, height), two integers; got {size!r}") from None
-    if not (np.isfinite(fps) and fps > 0):
-        raise InputError(f"{rate} must be a finite number > 0, got {fps!r}")
-    if not (16 <= width <= 1280 and 16 <= height <= 720):
-        raise InputError(f"{pixels} must be between 16x16 and 1280x720 (the models' offscreen buffer), got "
-                         f"{width}x{height}")
-    if seconds is not None:
-        try:
-            ok = np.isfinite(float(seconds)) and float(seconds) > 0
-        except (TypeError, ValueError, OverflowError):
-            ok = False
-        if not ok:
-            raise InputError(f"{length} (the video's length) must be a finite number > 0, got {seconds!r}")
-    return fps, width, height
-
-
-def check_speed(speed, field: str = "speed") -> float:
-    """Checked ``speed``, simulated seconds per second of video (0.1: slow motion x1/10): a finite
-    number > 0; the message calls it ``field`` (the CLI: --speed)."""
-    try:
-        value = float(speed)
-    except (TypeError, ValueError, OverflowError):
-        value = float("nan")
-    if isinstance(speed, (bool, np.bool_)) or not (np.isfinite(value) and value > 0):
-        raise InputError(f"{field} (simulated seconds per second of video) must be a finite number > 0, got "
-                         f"{speed!r}")
-    return value
-
-
-def video_speed(plant, speed=None, field: str = "speed") -> float:
-    """The checked ``speed`` of a video of ``plant`` (a plant or its class); None: the plant's
-    ``video_speed``."""
-    return check_speed(plant.video_speed if speed is None else speed, field)
-
-
 def speed_label(speed: float) -> str:
     """How a video's overlay states its speed: "" at real time, "slow motion x1/10" at 0.1, "slow motion
     x0.3" at 0.3, "fast motion x2" at 2."""
@@ -114,13 +69,6 @@ def speed_label(speed: float) -> str:
         return f"fast motion x{speed:.3g}"
     n = 1 / speed
     return f"slow motion x1/{round(n)}" if abs(n - round(n)) <= 1e-9 * n else f"slow motion x{speed:.3g}"
-
-
-def frame_count(seconds: float, fps: float, speed: float = 1.0) -> float:
-    """The number of frames of a video of a run of ``seconds`` at ``fps``, played at ``speed`` simulated
-    seconds per second of video: round(seconds / speed * fps) + 1 (a float: inf where it overflows)."""
-    n = float(seconds) / float(speed) * float(fps)
-    return float(round(n)) + 1 if np.isfinite(n) else n
 
 
 def frame_steps(n_frames: int, n_steps: int, dt: float, fps: float, speed: float = 1.0) -> np.ndarray:
@@ -138,22 +86,6 @@ def run_seconds(plant, seconds: float) -> float:
     if not isinstance(plant, MujocoPlant):
         return float(seconds)
     return max(1, round(float(seconds) / plant.dt)) * plant.dt
-
-
-def check_budget(plant, seconds, fps, size, names=("seconds", "fps", "size"), speed: float = 1.0,
-                 speed_name: str = "speed") -> None:
-    """Raise InputError, before any work, when the frames (frames x height x width x 3 bytes, held in
-    memory until the file is written; a slowed video has 1/speed times more) or the run's steps (a
-    float64 of time and of each input a step) would exceed the cap of ``dynmodels.limits``, giving their
-    number and the memory they would take. ``names``: what the message calls seconds, fps and size (the
-    CLI: --t-final, --fps, --size); ``speed_name``: the speed (--speed)."""
-    width, height = size
-    length, rate, pixels = names
-    faster = f", or raise {speed_name}" if speed < 1 else ""
-    limits.check_size("frames", frame_count(seconds, fps, speed), width * height * 3,
-                      f"shorten {length}, or lower {rate} or {pixels}{faster}")
-    if isinstance(plant, MujocoPlant):
-        limits.check_size("steps", float(seconds) / plant.dt, 8 * (1 + len(plant.inputs)), f"shorten {length}")
 
 
 FOG_RGBA = (0.62, 0.68, 0.76, 1.0)
@@ -193,7 +125,8 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     size : (int, int), default (640, 480)
         (width, height) in pixels, between 16x16 and 1280x720.
     camera : str, optional
-        A named camera of the MuJoCo model; None: ``plant.video_camera``, else the model's first.
+        A named camera of the MuJoCo model; None: the plant's draw spec's ``video_camera``
+        (``dynmodels.drawspec``), else the model's first.
     progress : callable, optional
         Called as ``progress(done, total)`` after each frame (``progress_bar``).
     ghost : bool, default False
@@ -205,7 +138,8 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         Write the time, the book states and the inputs in the frame's corner (and which body is which
         with a ghost).
     speed : float, optional
-        Simulated seconds per second of video (0.1: slow motion x1/10); None: ``plant.video_speed``.
+        Simulated seconds per second of video (0.1: slow motion x1/10); None: the plant's draw spec's
+        ``video_speed``.
 
     Returns
     -------
@@ -239,42 +173,58 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
         raise InputError(f"ghost: {plant.name} is integrated by scipy, not MuJoCo: there is no MuJoCo body "
                          f"for the book's ODE to haunt (its video plots the run against the book)")
     if not isinstance(plant, MujocoPlant):
-        from . import plot
+        return _plotted_frames(plant, x0, seconds, u, fps, (width, height), overlay, speed)
+    return _mujoco_frames(plant, x0, seconds, u, fps, (width, height), camera, progress, ghost, overlay, speed)
 
-        n_frames = frame_count(seconds, fps, speed)
-        if n_frames > plot.MAX_FRAMES:
-            what = (f"seconds / speed * fps = {seconds:g} / {speed:g} * {fps:g}" if speed != 1 else
-                    f"seconds * fps = {seconds:g} * {fps:g}")
-            raise InputError(f"{what} gives {n_frames:.6g} frames, more than {plot.MAX_FRAMES} (an animated "
-                             f"plot's frames are held in memory); lower fps or seconds"
-                             + (", or raise speed" if speed < 1 else ""))
-        # animate's frame k shows the time k / its fps: at fps / speed that is k * speed / fps
-        images = plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps / speed, size=(width, height))
-        if overlay and speed != 1:
-            images = [_text_box(image, [speed_label(speed)], right=True) for image in images]
-        return images
-    dt = plant.dt
-    x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, dt, 0.0)
-    with mjwarn.capture():
-        check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
-    m = copy.copy(plant.model)  # the stepper's pole colours change per frame
-    # haze, the colour of the sky at the horizon, from 3 to 8 model extents away: the checker floor fades
-    # out before its squares alias into moire near the horizon
+
+def _plotted_frames(plant, x0, seconds, u, fps, size, overlay, speed) -> list:
+    """``frames`` of a plant that MuJoCo does not run: ``plot.animate``'s, drawn at fps / speed frames per
+    simulated second, a speed other than 1 written in the top-right corner."""
+    from . import plot  # matplotlib, for these plants only
+
+    check_frames(seconds, fps, speed)
+    # animate's frame k shows the time k / its fps: at fps / speed that is k * speed / fps
+    images = plot.animate(plant, x0=x0, t_final=seconds, u=u, fps=fps / speed, size=size)
+    if overlay and speed != 1:
+        images = [_text_box(image, [speed_label(speed)], right=True) for image in images]
+    return images
+
+
+def _scene_model(plant):
+    """A copy of the plant's model for a render (a draw spec's ``decorate`` changes its colours per frame),
+    with haze, the colour of the sky at the horizon, from 3 to 8 model extents away: the checker floor
+    fades out before its squares alias into moire near the horizon."""
+    m = copy.copy(plant.model)
     m.vis.rgba.fog[:] = FOG_RGBA
     m.vis.map.fogstart, m.vis.map.fogend = 3.0, 8.0
-    cam = -1
-    camera = plant.video_camera if camera is None else camera
-    if camera is not None:
-        cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, str(camera))
-        if cam < 0:
-            names = [m.camera(i).name for i in range(m.ncam)]
-            raise InputError(f"camera must be one of {names} for {plant.name}, got {camera!r}")
-    elif m.ncam:
-        cam = 0
+    return m
+
+
+def _camera_id(m, plant, camera) -> int:
+    """The id of the named ``camera`` of ``m`` (InputError naming the cameras if there is none of that
+    name); None: the model's first camera, or -1 (MuJoCo's free camera) where it has none."""
+    if camera is None:
+        return 0 if m.ncam else -1
+    cam = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, str(camera))
+    if cam < 0:
+        names = [m.camera(i).name for i in range(m.ncam)]
+        raise InputError(f"camera must be one of {names} for {plant.name}, got {camera!r}")
+    return cam
+
+
+def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, overlay, speed) -> list:
+    """``frames`` of a MuJoCo plant: ``simulate``'s steps, each frame drawn as its draw spec says."""
+    width, height = size
+    drawing = drawspec.spec(plant)
+    x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, plant.dt, 0.0)
+    with mjwarn.capture():
+        check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
+    m = _scene_model(plant)
+    cam = _camera_id(m, plant, drawing.video_camera if camera is None else camera)
     d = mujoco.MjData(m)
     set_state(plant, d, x0, np.zeros(m.nu))
     mujoco.mj_forward(m, d)
-    book = _ghost_run(plant, x0, t, u, held) if ghost else None
+    book = ghost_run(plant, x0, t, u, held) if ghost else None
     gd = mujoco.MjData(m) if ghost else None
     free = free_coordinates(plant, x0) if ghost else None
     try:
@@ -286,26 +236,20 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2
     decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
     out, k, x, u_k = [], 0, x0, held.first()
-    traced: list[tuple[float, np.ndarray]] = []  # (time, point) of plant.trace, one per frame
+    traced: list[tuple[float, np.ndarray]] = []  # (time, point) of the draw spec's trace, one per frame
     with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
         try:
             for j in range(n_frames):
                 while k < shown[j]:
                     u_k, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
                     k += 1
-                plant.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
-                renderer.update_scene(d, camera=cam)
-                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
-                point = plant.trace(m, d)
-                if point is not None:
-                    traced.append((float(d.time), np.array(point, float)))
-                    _draw_links(renderer.scene, _trace_rods(plant, traced, float(d.time)), plant.link_radius)
-                _draw_links(renderer.scene, plant.links(m, d), plant.link_radius)
+                _draw_scene(drawing, renderer, m, d, cam, traced)
                 if ghost:
-                    _add_ghost(plant, m, gd, book.x[k], renderer, d, free)
+                    add_ghost(drawing, m, gd, book.x[k], renderer, d, free)
                 image = renderer.render().copy()
                 if overlay:
-                    image = _overlay(image, plant, t[k], x, u_k, book.x[k] if ghost else None, speed, decimals)
+                    image = draw_overlay(image, drawing, t[k], x, u_k, book.x[k] if ghost else None, speed,
+                                         decimals)
                 out.append(image)
                 if progress:
                     progress(j + 1, n_frames)
@@ -317,23 +261,68 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     return out
 
 
+def _draw_scene(drawing, renderer, m, d, cam, traced) -> None:
+    """One frame's scene in ``renderer``: the draw spec's per-frame colours (``decorate``), MuJoCo's geoms
+    seen from ``cam`` in the haze, the trace (its point of this frame added to ``traced``) and the links."""
+    drawing.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
+    renderer.update_scene(d, camera=cam)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
+    point = drawing.trace(m, d)
+    if point is not None:
+        traced.append((float(d.time), np.array(point, float)))
+        draw_links(renderer.scene, _trace_rods(drawing, traced, float(d.time)), drawing.link_radius)
+    draw_links(renderer.scene, drawing.links(m, d), drawing.link_radius)
+
+
 LINK_RGBA = {"spring": np.array([0.75, 0.75, 0.78, 1.0]), "damper": np.array([0.35, 0.35, 0.4, 1.0]),
              "arrow": np.array([0.95, 0.35, 0.1, 1.0])}
 ARROW_MIN = 1e-3  # metres: an input arrow shorter than this (zero input) is not drawn
 
 
-def _trace_rods(plant, traced, now: float) -> list:
-    """The recorded trace as rods between its points, each moved by ``plant.trace_drift`` times its age."""
-    drift = np.asarray(plant.trace_drift, float)
+def _trace_rods(drawing, traced, now: float) -> list:
+    """The recorded trace as rods between its points, each moved by the draw spec's ``trace_drift`` times
+    its age."""
+    drift = np.asarray(drawing.trace_drift, float)
     points = [p + drift * (now - t) for t, p in traced]
-    kind = ("rod", plant.trace_radius, plant.trace_rgba)
+    kind = ("rod", drawing.trace_radius, drawing.trace_rgba)
     return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
 
 
-def _draw_links(scene, links, scale: float) -> None:
-    """``Plant.links`` into the scene: springs as coils (a helix of capsules, 8 turns, that stretch and
-    compress between their ends), dampers as a cylinder at the first end and a thinner rod to the
-    second, input arrows, and plain rods; ``scale``: the coil's radius in metres (the plant's size)."""
+def draw_links(scene, links, scale: float) -> None:
+    """Draw a draw spec's ``links`` into a MuJoCo scene, as ``frames`` does at every frame.
+
+    Springs are coils (``DrawSpec.coil``: a helix of capsules, 8 turns, that stretch and compress between
+    their ends), dampers a cylinder at the first end and a thinner rod to the second, input arrows MuJoCo
+    arrows (none shorter than ``ARROW_MIN``), ("rod", radius, rgba) plain capsules. A full scene takes no
+    more geoms.
+
+    Parameters
+    ----------
+    scene : mujoco.MjvScene
+        The scene to add geoms to (a renderer's ``scene`` after ``update_scene``).
+    links : list of (kind, p1, p2)
+        What to draw (``DrawSpec.links``): kind "spring", "damper", "arrow" or ("rod", radius, rgba),
+        between the world points p1 and p2.
+    scale : float
+        The coil's radius in metres (the draw spec's ``link_radius``, the plant's size); a damper and an
+        arrow scale with it.
+
+    Raises
+    ------
+    ValueError
+        A link of an unknown kind.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> import dynmodels
+    >>> from dynmodels import render
+    >>> scene = mujoco.MjvScene(dynmodels.load("pendulum").model, maxgeom=100)
+    >>> render.draw_links(scene, [("arrow", (0, 0, 0), (0.5, 0, 0)),
+    ...                           (("rod", 0.01, (1, 1, 1, 1)), (0, 0, 0), (0, 0, 1))], 0.03)
+    >>> scene.ngeom
+    2
+    """
     def add(geom, rgba, a, b, width):
         if scene.ngeom >= scene.maxgeom:
             return
@@ -355,7 +344,7 @@ def _draw_links(scene, links, scale: float) -> None:
             if length >= ARROW_MIN:  # MuJoCo draws an arrow geom of size[2] L only L/2 long: aim it twice as far
                 add(mujoco.mjtGeom.mjGEOM_ARROW, LINK_RGBA["arrow"], p1, p1 + 2 * axis, 0.5 * scale)
         elif kind == "spring":
-            for (_, wire, rgba), a, b in MujocoPlant.coil(p1, p2, scale, 0.12 * scale, LINK_RGBA["spring"]):
+            for (_, wire, rgba), a, b in drawspec.DrawSpec.coil(p1, p2, scale, 0.12 * scale, LINK_RGBA["spring"]):
                 add(capsule, rgba, a, b, wire)
         elif kind == "damper":
             body = p1 + 0.55 * axis
@@ -365,9 +354,44 @@ def _draw_links(scene, links, scale: float) -> None:
             raise ValueError(f"links: unknown kind {kind!r} (spring, damper, arrow or ('rod', radius, rgba))")
 
 
-def _ghost_run(plant, x0, t, u, held):
-    """The book's ODE on the render's grid: the held input array, or the feedback law on the book's own
-    state (its closed loop); a run the reference refuses is the render's error too."""
+def ghost_run(plant, x0, t, u, held):
+    """The run of the book's ODE that a video's ghost shows: ``plant.reference`` on the render's grid.
+
+    Parameters
+    ----------
+    plant : MujocoPlant
+        The plant rendered.
+    x0 : numpy.ndarray
+        The run's initial book state.
+    t : numpy.ndarray
+        The render's time grid (``plant.grid``), of uniform step.
+    u : None, array_like or callable
+        The input as ``frames`` was given it.
+    held : dynmodels.inputs.HeldInput
+        ``u`` prepared for the grid: the ghost runs its array, or its feedback law on the book's own state
+        (the book's closed loop).
+
+    Returns
+    -------
+    Trajectory
+        The book's run on ``t``.
+
+    Raises
+    ------
+    SimulationError
+        The reference refuses the run ("ghost: the book's ODE for this run failed: ...").
+
+    Examples
+    --------
+    >>> import numpy as np, dynmodels
+    >>> from dynmodels import render
+    >>> from dynmodels.inputs import HeldInput
+    >>> p = dynmodels.load("pendulum")
+    >>> t = p.grid(0.1)
+    >>> u = np.zeros((len(t) - 1, 1))
+    >>> len(render.ghost_run(p, p.x0, t, u, HeldInput.build(u, len(t) - 1, p.inputs)).t)
+    11
+    """
     law = held.feedback if held.feedback is not None else held.array
     try:
         return plant.reference(x0=x0, t_final=t[-1] - t[0], u=law, dt=t[1] - t[0] if len(t) > 1 else None)
@@ -387,11 +411,32 @@ def free_coordinates(plant, x) -> np.ndarray:
     return free
 
 
-def _add_ghost(plant, m, gd, x, renderer, d, free) -> None:
-    """The moving geoms of ``m`` at the book state ``x``, added to the renderer's scene, pale and
-    translucent (mjv_addGeoms: MuJoCo's own geometry, so the ghost is the same body). The positions the
-    book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the run."""
-    gd.qpos[:], gd.qvel[:], gd.act[:] = plant.ghost_state(x, d, free)
+def add_ghost(drawing, m, gd, x, renderer, d, free) -> None:
+    """Add the ghost of the book state ``x`` to the renderer's scene, as ``frames`` does with ``ghost``.
+
+    The moving geoms of ``m`` at the draw spec's ``ghost_state`` of ``x``, pale (tinted ``GHOST_TINT``) and
+    translucent (``GHOST_ALPHA``): mjv_addGeoms draws MuJoCo's own geometry, so the ghost is the same body.
+    The positions the book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the
+    run.
+
+    Parameters
+    ----------
+    drawing : DrawSpec
+        The plant's draw spec (``dynmodels.drawspec.spec(plant)``).
+    m : mujoco.MjModel
+        The model rendered.
+    gd : mujoco.MjData
+        Scratch data of ``m`` for the ghost's pose (overwritten).
+    x : numpy.ndarray
+        The book state the ghost shows.
+    renderer : mujoco.Renderer
+        The renderer, its scene already updated from ``d``.
+    d : mujoco.MjData
+        MuJoCo's run at this frame.
+    free : numpy.ndarray
+        (nq,) bool, ``free_coordinates(plant, x)``.
+    """
+    gd.qpos[:], gd.qvel[:], gd.act[:] = drawing.ghost_state(x, d, free)
     mujoco.mj_kinematics(m, gd)
     scene = renderer.scene
     first = scene.ngeom
@@ -405,17 +450,53 @@ def _add_ghost(plant, m, gd, x, renderer, d, free) -> None:
         g.emission = 0.2  # lit from within a little: a ghost, not a second solid body
 
 
-def _overlay(image, plant, t, x, u, x_book=None, speed=1.0, decimals=2):
-    """The frame with the time (``decimals`` places), the speed when it is not real time
-    (``speed_label``), the book states (MuJoCo's, and the book ODE's with a ghost) and the inputs held
-    over the step, in a translucent box in the top-left corner (Pillow)."""
+def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
+    """A frame with ``frames``' overlay: the time, the speed, the states and the inputs in a box.
+
+    The box, translucent white in the top-left corner (Pillow), holds the plant's name and the time
+    (``decimals`` places), the speed when it is not real time (``speed_label``), the book states
+    (MuJoCo's, and the book ODE's ``x_book`` with a ghost), the inputs held over the step, and the draw
+    spec's ``video_notes``.
+
+    Parameters
+    ----------
+    image : numpy.ndarray
+        The frame, (height, width, 3) uint8.
+    drawing : DrawSpec
+        The plant's draw spec (``dynmodels.drawspec.spec(plant)``).
+    t : float
+        The simulated time.
+    x, u : array_like
+        The book state and the input held over the step.
+    x_book : array_like, optional
+        The ghost's book state (None: no ghost).
+    speed : float, default 1.0
+        Simulated seconds per second of video.
+    decimals : int, default 2
+        The clock's decimal places.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new frame; ``image`` is left as it was.
+
+    Examples
+    --------
+    >>> import numpy as np, dynmodels
+    >>> from dynmodels import drawspec, render
+    >>> p = dynmodels.load("pendulum")
+    >>> frame = np.zeros((120, 160, 3), np.uint8)
+    >>> bool((render.draw_overlay(frame, drawspec.spec(p), 0.0, p.x0, [0.0]) != frame).any())
+    True
+    """
+    plant = drawing.plant
     lines = [f"{plant.name}   t = {t:{decimals + 4}.{decimals}f} s"] + ([speed_label(speed)] if speed != 1 else [])
     lines += [f"{n} = {v: .3g}" + (f"   (book {b: .3g})" if x_book is not None else "")
               for n, v, b in zip(plant.states, x, x_book if x_book is not None else x)]
     lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
     if x_book is not None:
         lines.append("solid: MuJoCo   pale: the book's ODE")
-    lines += plant.video_notes()
+    lines += drawing.video_notes()
     return _text_box(image, lines)
 
 
@@ -449,16 +530,6 @@ def estimate_bytes(n_frames: float, width: int, height: int, suffix: str) -> flo
     kB, 1/4500 to 1/600), 1/100 for a GIF (a 161x121 one of 11 frames: 1/55)."""
     raw = float(n_frames) * width * height * 3
     return raw / (100 if str(suffix).lower() == ".gif" else 4000) + 4096
-
-
-def check_even(width: int, height: int, suffix: str, what: str = "size", gif: bool = True) -> None:
-    """An MP4 is H.264 in yuv420p (the pixel format every common player opens), whose chroma is
-    subsampled 2x2: its width and height must be even. (mediapy would fall back to yuv444p, which
-    QuickTime, browsers and Windows' player refuse.)"""
-    if str(suffix).lower() == ".mp4" and (width % 2 or height % 2):
-        raise InputError(f"{what} {width}x{height}: an MP4 (H.264 in yuv420p, the format common players "
-                         f"open) needs an even width and height; use e.g. {width + width % 2}x"
-                         f"{height + height % 2}" + (", or write a .gif" if gif else ""))
 
 
 def write(path, images, fps, *, field: str = "output file") -> Path:
@@ -542,13 +613,13 @@ def video(plant, path, x0=None, u=None, t_final=None, fps=30, size=(640, 480), c
     size : (int, int), default (640, 480)
         (width, height) in pixels, between 16x16 and 1280x720.
     camera : str, optional
-        A named camera of the MuJoCo model; None: ``plant.video_camera``.
+        A named camera of the MuJoCo model; None: the plant's draw spec's ``video_camera``.
     ghost : bool, default False
         Draw the book's ODE as a translucent second body (MuJoCo plants; see ``frames``).
     overlay : bool, default True
         Write the time, the states and the inputs in the frame's corner.
     speed : float, optional
-        Simulated seconds per second of video; None: ``plant.video_speed``.
+        Simulated seconds per second of video; None: the plant's draw spec's ``video_speed``.
     progress : callable, optional
         Called as ``progress(done, total)`` after each frame (``progress_bar``).
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import checkspec, render
+from dynmodels import checkspec, drawspec, render
 from dynmodels.plants import vehicle
 from dynmodels.suite.vehicle import LANE
 
@@ -32,7 +32,7 @@ def _state(p, x, ctrl, X=0.0):
     d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, qvel, ctrl
     d.qpos[_id(m, "joint", "X")] = X
     mujoco.mj_forward(m, d)
-    p.decorate(m, d)
+    drawspec.spec(p).decorate(m, d)
     return m, d
 
 
@@ -108,22 +108,24 @@ def test_the_tyres_glow_with_their_lateral_force(plant):
 
 def test_the_trace_is_the_centre_of_gravity_on_the_road(plant):
     m, d = _state(plant, [0.3, 0.2, 0.1, -4.5], (0.01, 0.0), X=42.0)
-    point = plant.trace(m, d)
+    drawing = drawspec.spec(plant)
+    point = drawing.trace(m, d)
     np.testing.assert_array_equal(point[:2], d.xpos[_id(m, "body", "car")][:2])
     assert point[:2].tolist() == [42.0, -4.5]
-    assert 0.01 < point[2] - plant.trace_radius < 0.05  # on the road, just above the lane paint (1 cm)
+    assert 0.01 < point[2] - drawing.trace_radius < 0.05  # on the road, just above the lane paint (1 cm)
 
 
 def test_the_input_arrows_act_at_the_axles(plant):
     m, d = _state(plant, [0, 0.3, 0, 0], (0.05, -0.02))
     right = -np.asarray(d.xmat[_id(m, "body", "car")]).reshape(3, 3)[:, 1]
-    arrows = plant.links(m, d)
+    drawing = drawspec.spec(plant)
+    arrows = drawing.links(m, d)
     assert [k for k, *_ in arrows] == ["arrow", "arrow"]
     for (_, p1, p2), site, sign in zip(arrows, ("front_axle", "rear_axle"), (1.0, -1.0)):
         np.testing.assert_allclose(p1[:2], d.site_xpos[_id(m, "site", site)][:2], atol=1e-12)
         np.testing.assert_allclose(p2 - p1, sign * vehicle.ARROW_LENGTH * right, atol=1e-12)  # full steer
     m, d = _state(plant, [0, 0, 0, 0], (0.001, 0.0))  # 2 % of full steer: no blob of an arrow
-    assert plant.links(m, d) == []
+    assert drawing.links(m, d) == []
 
 
 def test_the_lanes_are_where_the_lane_change_goes(plant):
@@ -178,7 +180,7 @@ def _corners(m, d, g):
 def test_the_chase_camera_keeps_the_car_in_frame(plant):
     """The video's camera follows the car: along the check run the whole car, its wheels included, stays
     inside a 640x480 frame, a fifth of its width and a third of its height at least."""
-    assert plant.video_camera == "chase"
+    assert drawspec.spec(plant).video_camera == "chase"
     m = plant.model
     cam, car = _id(m, "camera", "chase"), _id(m, "body", "car")
     cs = checkspec.spec(plant)

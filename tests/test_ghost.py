@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import InputError, cli, render, sim
+from dynmodels import InputError, cli, drawspec, render, sim
 
 SIZE = (160, 120)
 
@@ -22,7 +22,7 @@ def _ghost_geoms(plant, x_book, x_mujoco):
     with mujoco.Renderer(m, *SIZE[::-1]) as r:
         r.update_scene(d)
         before = r.scene.ngeom
-        render._add_ghost(plant, m, gd, x_book, r, d, render.free_coordinates(plant, x_book))
+        render.add_ghost(drawspec.spec(plant), m, gd, x_book, r, d, render.free_coordinates(plant, x_book))
         geoms = [r.scene.geoms[i] for i in range(r.scene.ngeom)]
         dynamic = [g for g in geoms[:before] if g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC]
         ghost = geoms[before:]
@@ -55,7 +55,7 @@ def test_the_quarter_cars_ghost_stands_on_mujocos_road():
     with mujoco.Renderer(m, *SIZE[::-1]) as r:
         r.update_scene(d)
         before = r.scene.ngeom
-        render._add_ghost(p, m, gd, x, r, d, render.free_coordinates(p, x))
+        render.add_ghost(drawspec.spec(p), m, gd, x, r, d, render.free_coordinates(p, x))
         geoms = [r.scene.geoms[i] for i in range(r.scene.ngeom)]
     solid = [np.array(g.pos) for g in geoms[:before] if g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC]
     ghost = [np.array(g.pos) for g in geoms[before:]]
@@ -74,7 +74,7 @@ def test_the_ghost_is_the_book_run_on_the_render_grid():
     t = p.grid(1.0)
     u = np.full((len(t) - 1, 1), 0.5)
     held = dynmodels.inputs.HeldInput.build(u, len(t) - 1, p.inputs)
-    book = render._ghost_run(p, np.array(x0), t, u, held)
+    book = render.ghost_run(p, np.array(x0), t, u, held)
     ref = p.reference(x0=x0, t_final=1.0, u=u)
     np.testing.assert_array_equal(book.x, ref.x)
 
@@ -134,14 +134,15 @@ def test_render_ghost_from_the_command_line(tmp_path, capsys):
 
 def test_the_overlay_says_what_the_drawing_exaggerates(monkeypatch):
     """The machine tool's twist is drawn 100x and the quarter car's road passes at a drawing speed: the
-    overlay says so (Plant.video_notes), in the same box."""
-    mt, qc = dynmodels.load("machine_tool"), dynmodels.load("quarter_car")
+    overlay says so (its draw spec's video_notes), in the same box."""
+    mt = drawspec.spec(dynmodels.load("machine_tool"))
+    qc = drawspec.spec(dynmodels.load("quarter_car"))
     assert mt.video_notes() == ["screw twist drawn 100x"]
     assert qc.video_notes() == [f"road drawn passing at {qc.road_speed:g} m/s"]
-    assert dynmodels.load("pendulum").video_notes() == []
+    assert drawspec.spec(dynmodels.load("pendulum")).video_notes() == []
     image = np.full((240, 320, 3), 90, np.uint8)
-    with_note = render._overlay(image, mt, 0.0, mt.x0, np.zeros(1))
+    with_note = render.draw_overlay(image, mt, 0.0, mt.plant.x0, np.zeros(1))
     monkeypatch.setattr(type(mt), "video_notes", lambda self: [])
-    without = render._overlay(image, mt, 0.0, mt.x0, np.zeros(1))
+    without = render.draw_overlay(image, mt, 0.0, mt.plant.x0, np.zeros(1))
     rows = np.flatnonzero((with_note != without).any(axis=(1, 2)))
     assert len(rows) and rows.min() > 0.1 * 240  # a line more, below the states

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import cli, render
+from dynmodels import cli, drawspec, render
 
 
 def test_frames_count_shape_and_motion():
@@ -210,10 +210,11 @@ def test_frame_steps_sample_simulates_grid_at_j_speed_over_fps():
     """The stepper's 0.5 s at 30 fps in slow motion x1/10: 151 frames, frame j at the grid point of simulate
     nearest j * 0.1 / 30 s, the last at the run's end; at speed 1 the same steps as always (j / fps / dt)."""
     p = dynmodels.load("stepper")
-    assert p.video_speed == 0.1
+    speed = drawspec.spec(p).video_speed
+    assert speed == 0.1 == render.video_speed(p)
     t = p.grid(0.5)
-    n = int(render.frame_count(0.5, 30, p.video_speed))
-    steps = render.frame_steps(n, len(t) - 1, p.dt, 30, p.video_speed)
+    n = int(render.frame_count(0.5, 30, speed))
+    steps = render.frame_steps(n, len(t) - 1, p.dt, 30, speed)
     assert n == 151 and steps[0] == 0 and steps[-1] == len(t) - 1
     np.testing.assert_allclose(t[steps], np.arange(n) * 0.1 / 30, rtol=0, atol=p.dt / 2 + 1e-12)
     run = p.simulate(x0=[0.1, 20.0, 0.3, -0.2], t_final=0.5)
@@ -295,14 +296,14 @@ def test_cli_render_in_slow_motion(tmp_path, capsys):
 
 
 def test_the_tour_plays_each_video_at_its_plants_speed(tmp_path, monkeypatch):
-    """A plant's ``video_speed`` sets its gallery video's length: the pendulum at 0.5 (patched here) gets
-    round(1 / 0.5 * 5) + 1 = 11 frames for its 1 s run at 5 fps, not 6."""
+    """A plant's ``video_speed`` (its draw spec's) sets its gallery video's length: the pendulum at 0.5
+    (patched here) gets round(1 / 0.5 * 5) + 1 = 11 frames for its 1 s run at 5 fps, not 6."""
     import mediapy
 
     from dynmodels import tour
     from dynmodels.plants import plant_class
 
-    monkeypatch.setattr(plant_class("pendulum"), "video_speed", 0.5)
+    monkeypatch.setattr(drawspec.spec_class(plant_class("pendulum")), "video_speed", 0.5)
     assert tour.run(tmp_path, plants=["pendulum"], fps=5.0, size=(64, 48), seconds=1.0) == 0
     assert len(mediapy.read_video(tmp_path / "pendulum.mp4")) == 11
 
@@ -350,3 +351,38 @@ def test_video_checks_the_path_before_rendering(tmp_path, monkeypatch):
     with pytest.raises(dynmodels.InputError, match="frames.*shorten t_final"):
         render.video(p, tmp_path / "p.mp4", t_final=1e9)
     assert os.listdir(tmp_path) == []
+
+
+def test_drawing_is_described_apart_from_the_physics(name):
+    """What a video draws is the plant module's DrawSpec (dynmodels.drawspec), not the plant class's: the
+    class and its bases in the plant modules hold no drawing setting or hook, a draw spec names its plant
+    class and sits beside it, and no plant module imports render or plot (both are above the plants)."""
+    import inspect
+    import re
+
+    from dynmodels.plants import plant_class
+
+    cls = plant_class(name)
+    drawing = drawspec.spec_class(cls)
+    assert drawing is drawspec.DrawSpec or (drawing.plant_class is cls and drawing.__module__ == cls.__module__)
+    hooks = {k for k in vars(drawspec.DrawSpec) if not k.startswith("_")} - {"plant_class"}
+    mine = [c for c in cls.__mro__ if c.__module__.startswith(("dynmodels.plants.", "dynmodels.population"))]
+    on_plant = {k for c in mine for k in vars(c)} & hooks
+    assert not on_plant, f"{name}: drawing on the plant class: {sorted(on_plant)}"
+    source = inspect.getsource(inspect.getmodule(cls))
+    assert not re.search(r"^\s*(from \.\.(render|plot)\b|from \.\. import [^\n]*\b(render|plot)\b|"
+                         r"(from|import) dynmodels\.(render|plot)\b)", source, re.M)
+    assert isinstance(drawspec.spec(dynmodels.load(name)), drawing)
+
+
+def test_a_subclass_draws_as_its_plant():
+    """A plant class made elsewhere from a registered one finds that one's draw spec through its MRO."""
+    from dynmodels.plants import plant_class
+
+    class LongPendulum(plant_class("pendulum")):
+        pass
+
+    assert drawspec.spec_class(LongPendulum) is drawspec.spec_class(plant_class("pendulum"))
+    drawing = drawspec.spec(LongPendulum(l=3.0))
+    assert type(drawing).__name__ == "PendulumDrawSpec" and drawing.plant.params["l"] == 3.0
+    assert render.video_speed(LongPendulum) == 1.0

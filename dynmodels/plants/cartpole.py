@@ -65,6 +65,7 @@ constants of solreffriction (10 ms) of t*, and |x_dot| stay below 1e-4 v0 afterw
 import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
+from ..drawspec import DrawSpec
 from ..errors import InputError
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
@@ -78,7 +79,6 @@ class CartPole(MujocoPlant):
     name = "cartpole"
     title = "stick balancer (cart-pole) with Coulomb cart friction"
     section = "Section 1.7.4"
-    video_camera = "track"  # videos: the cart drives metres away; this camera follows it
     equations = "(1.62)-(1.79)"
     states = ("theta", "theta_dot", "x", "x_dot")
     inputs = ("u",)
@@ -140,7 +140,20 @@ class CartPole(MujocoPlant):
         return (0.5 * (M + m) * v**2 + m * l * np.cos(th) * v * w + 0.5 * (4 / 3) * m * l**2 * w**2
                 + m * g * l * np.cos(th))
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    def linearize(self, x, u=None, source="book"):
+        if self.params["mu_c"] > 0 and abs(float(np.asarray(x, dtype=float)[3])) < 1e-5:
+            raise InputError("cartpole: the Coulomb friction mu_c sign(x_dot) has no derivative at x_dot = 0; "
+                             "linearize the 'frictionless' preset (friction as a disturbance) or at a sliding "
+                             "state")
+        return super().linearize(x, u, source)
+
+
+class CartPoleDrawSpec(DrawSpec):
+    """What the cart-pole's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from the
+    state; the physics is the MJCF's."""
+
+    plant_class = CartPole
+    video_camera = "track"  # videos: the cart drives metres away; this camera follows it
     link_radius = 0.05  # the arrow 2.5 cm wide, for a cart 0.4 m long
     arrow_length = 1.5  # m, the arrow at the check box's full u (20 N): inside the tracking camera's view
     arrow_front = -0.13  # y of the arrow: on the cart's face towards the cameras (the cart's is at -0.1)
@@ -152,13 +165,6 @@ class CartPole(MujocoPlant):
         point = np.array([cart[0], self.arrow_front, cart[2]])
         u = data.ctrl[model.actuator("u").id]
         return [self.input_arrow(point, (1.0, 0.0, 0.0), u, CartPoleCheck.input_box[0], self.arrow_length)]
-
-    def linearize(self, x, u=None, source="book"):
-        if self.params["mu_c"] > 0 and abs(float(np.asarray(x, dtype=float)[3])) < 1e-5:
-            raise InputError("cartpole: the Coulomb friction mu_c sign(x_dot) has no derivative at x_dot = 0; "
-                             "linearize the 'frictionless' preset (friction as a disturbance) or at a sliding "
-                             "state")
-        return super().linearize(x, u, source)
 
 
 class CartPoleCheck(CheckSpec):

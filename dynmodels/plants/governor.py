@@ -58,7 +58,7 @@ through the gear. ``edit_spec`` sets g, the armature, the weights and the dampin
 and N into the plugin's config. State map (``to_mujoco``, ``from_mujoco``): qpos = (psi, phi_1, phi_2),
 qvel = (N omega, phi_dot_1, phi_dot_2); a book state puts both arms at phi (and psi = 0), and the book's
 phi, phi_dot are the arms' means. Videos (camera ``close``) draw, besides the geoms, the sleeve the arms'
-links lift, the lever and a lift valve opening as cos(phi) (``links``, ``linkage``: drawing only), and the
+links lift, the lever and a lift valve opening as cos(phi) (``GovernorDrawSpec``: drawing only), and the
 load step dtau as an arrow on the flywheel's rim.
 
 Checks
@@ -84,6 +84,7 @@ import numpy as np
 
 from .. import sim
 from ..checkspec import CheckResult, CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -98,7 +99,6 @@ class Governor(MujocoPlant):
     name = "governor"
     title = "Watt's centrifugal governor"
     section = "Section 1.7.1"
-    video_camera = "close"  # videos: the arms, balls and valve large enough to read
     equations = "(1.38)"
     states = ("phi", "phi_dot", "omega")
     inputs = ("dtau",)
@@ -177,7 +177,19 @@ class Governor(MujocoPlant):
         return (0.5 * (p["I"] + 2 * p["m"] * p["N"] ** 2 * np.sin(phi) ** 2) * omega**2 + p["m"] * w**2
                 - 2 * p["m"] * p["g"] * np.cos(phi))
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    def equilibrium(self):
+        """(phi_0, 0, omega_0) from kappa cos(phi_0) = tau and N^2 omega_0^2 cos(phi_0) = g."""
+        p = self.params
+        phi0 = np.arccos(p["tau"] / p["kappa"])
+        return np.array([phi0, 0.0, np.sqrt(p["g"] / (p["N"] ** 2 * np.cos(phi0)))])
+
+
+class GovernorDrawSpec(DrawSpec):
+    """What the governor's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from the
+    state; the physics is the MJCF's."""
+
+    plant_class = Governor
+    video_camera = "close"  # videos: the arms, balls and valve large enough to read
     link_radius = 0.06  # the arrow 3 cm wide, as the flywheel's spokes
     arrow_length = 0.8  # m, the arrow at the check box's full dtau (2000 N m)
     # The linkage and valve (``links``), in metres in the vertical plane through the spindle's axis towards
@@ -299,12 +311,6 @@ class Governor(MujocoPlant):
         angles = np.linspace(0.0, 2 * np.pi, n + 1)
         points = [centre + radius * (np.cos(t) * a + np.sin(t) * b) for t in angles]
         return [(("rod", 0.015, rgba), p, q) for p, q in zip(points[:-1], points[1:])]
-
-    def equilibrium(self):
-        """(phi_0, 0, omega_0) from kappa cos(phi_0) = tau and N^2 omega_0^2 cos(phi_0) = g."""
-        p = self.params
-        phi0 = np.arccos(p["tau"] / p["kappa"])
-        return np.array([phi0, 0.0, np.sqrt(p["g"] / (p["N"] ** 2 * np.cos(phi0)))])
 
 
 class GovernorCheck(CheckSpec):

@@ -35,9 +35,9 @@ and +k (N theta_m - theta_l) to the load. A tendon's joint coefficients are fixe
 
 The other geoms (the motor's mount, the gearbox, the screw's bearing block, the load's wheel, the stripes
 that show the rotors' angles), the sites ``screw_in`` and ``screw_out`` and the camera ``drive`` are
-drawing only: nothing collides, and inertiafromgeom is off. A video (``links``) draws the screw's twist
-N theta_m - theta_l, the torsional spring of Fig. 1.29, as marks from the gearbox to the load, their
-angles linear from the gear end to the load end. The check run's twist is 0.1 rad at the start and at
+drawing only: nothing collides, and inertiafromgeom is off. A video (``MachineToolDrawSpec``) draws the
+screw's twist N theta_m - theta_l, the torsional spring of Fig. 1.29, as marks from the gearbox to the load,
+their angles linear from the gear end to the load end. The check run's twist is 0.1 rad at the start and at
 most 0.005 rad after 0.5 s (about the torque N tau_m it carries, over k): too small to see, so the marks
 draw it ``twist_scale`` = 100 times over, the load end at its true theta_l and the gear end at
 theta_l + 100 (N theta_m - theta_l). The motor torque tau_m is an arrow tangent to the motor's rim.
@@ -54,6 +54,7 @@ energy_tol = 5e-8, because RK4 damps the screw mode, w = sqrt(k (N^2/I_m + 1/I_l
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -125,7 +126,12 @@ class MachineTool(MujocoPlant):
         tm, wm, tl, wl = x
         return 0.5 * (p["I_m"] * wm**2 + p["I_l"] * wl**2 + p["k"] * (p["N"] * tm - tl) ** 2)
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+
+class MachineToolDrawSpec(DrawSpec):
+    """What the machine tool's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from
+    the state; the physics is the MJCF's."""
+
+    plant_class = MachineTool
     video_camera = "drive"  # from behind the motor's end, above: turns about the screw show
     link_radius = 0.02  # the torque arrow 1 cm wide, for a drive 0.9 m long
     # The check run's screw twists 0.1 rad at the start and 0.005 rad once it follows the input (k twist is
@@ -146,7 +152,7 @@ class MachineTool(MujocoPlant):
     def screw_angles(self, data) -> np.ndarray:
         """The drawn angle of each mark along the screw, gear end first: from theta_l + twist_scale
         (N theta_m - theta_l) to theta_l, linear in between (a uniform shaft under a torque at its ends)."""
-        N = self.params["N"]
+        N = self.plant.params["N"]
         theta_m, theta_l = data.joint("theta_m").qpos[0], data.joint("theta_l").qpos[0]
         s = np.linspace(0.0, 1.0, self.marks)  # 0 at the gear, 1 at the load
         return theta_l + self.twist_scale * (1.0 - s) * (N * theta_m - theta_l)

@@ -31,6 +31,7 @@ from the default x0 = (0.1, 0), released 0.1 m from rest; the order checks run 4
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -81,6 +82,12 @@ class MassSpringDamper(MujocoPlant):
         p = self.params
         return 0.5 * (p["M"] * x[1] ** 2 + p["K"] * x[0] ** 2)
 
+
+class MassSpringDamperDrawSpec(DrawSpec):
+    """What the mass-spring-damper's videos draw besides its geoms (dynmodels.drawspec): drawing only, read
+    from the state; the physics is the MJCF's."""
+
+    plant_class = MassSpringDamper
     arrow_length = 0.5  # m, the arrow at the check box's full F (50 N), which holds the mass 0.5 m out
     arrow_front = -0.13  # y of the arrow: on the mass's face towards the cameras (the mass's is at -0.1)
 

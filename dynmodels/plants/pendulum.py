@@ -36,6 +36,7 @@ generic sine at half that amplitude.
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -82,7 +83,12 @@ class Pendulum(MujocoPlant):
         M, l, g = self.params["M"], self.params["l"], self.params["g"]
         return 0.5 * M * l * l * x[1] ** 2 + M * g * l * (1 - np.cos(x[0]))
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+
+class PendulumDrawSpec(DrawSpec):
+    """What the pendulum's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from the
+    state; the physics is the MJCF's."""
+
+    plant_class = Pendulum
     link_radius = 0.06  # the arrow 3 cm wide, as the rod, for a pendulum 2 m long
     arrow_length = 2.0  # m, the arrow at the check box's full u (40 N m): as long as the rod
     arrow_front = -0.2  # y of the arrow: in front of the bob (radius 0.15), towards the cameras

@@ -35,9 +35,10 @@ damping, and the motor ``F_a`` on it acts on both masses. The road is the activa
 actuator ``road`` on z_u (act = z_r, ctrl = d = z_r_dot), whose force k_t act - k_t z_u = k_t (z_r - z_u)
 is its gain times act plus its affine bias: no moving road body, no lag. ``edit_spec`` sets m_u, m_s,
 k_s, b_s and the road's gain and bias. State map: qpos = (z_u, z_s - z_u), qvel likewise, act = (z_r,); a
-run starts at z_r = 0 (``to_mujoco``), so there z_u = x3. Its videos (camera ``road``) draw the tyre spring
-k_t from the axle to the road at z_r, the input arrows, and the road heights passed under the tyre as a
-profile going by at ``road_speed``, a speed for drawing only: the book's quarter car has none (``links``).
+run starts at z_r = 0 (``to_mujoco``), so there z_u = x3. Its videos (camera ``road``, ``QuarterCarDrawSpec``)
+draw the tyre spring k_t from the axle to the road at z_r, the input arrows, and the road heights passed
+under the tyre as a profile going by at ``road_speed``, a speed for drawing only: the book's quarter car
+has none.
 
 Checks
 The generic checks, at the default tolerances except energy's. The trajectory check drives the book's
@@ -52,6 +53,7 @@ energy_tol = 1e-6, because RK4 damps the 13 Hz wheel hop by (w dt)^6 / 72 a step
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DPI, REF_STYLE, SIM_STYLE, DrawSpec, abs_error
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -110,7 +112,79 @@ class QuarterCar(MujocoPlant):
         return (np.stack([x[..., 2], x[..., 0]], axis=-1), np.stack([x[..., 3], x[..., 1] - x[..., 3]], axis=-1),
                 np.zeros(x.shape[:-1] + (1,)))
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+    def from_mujoco(self, qpos, qvel, act):
+        qpos, qvel, act = np.asarray(qpos), np.asarray(qvel), np.asarray(act)
+        return np.stack([qpos[..., 1], qvel[..., 0] + qvel[..., 1], qpos[..., 0] - act[..., 0], qvel[..., 0]],
+                        axis=-1)
+
+    def f(self, t, x, u):
+        m_s, m_u, k_s, b_s, k_t = (self.params[k] for k in ("m_s", "m_u", "k_s", "b_s", "k_t"))
+        x1, x2, x3, x4 = x  # z_s - z_u, z_s_dot, z_u - z_r, z_u_dot
+        F_a, d = u  # the book's u = F_a, and the road velocity d = z_r_dot
+        spring = k_s * x1 + b_s * (x2 - x4)  # the suspension's force on the sprung mass, downward
+        x1_dot = x2 - x4  # Ex. 1.5: the suspension stroke's rate
+        x2_dot = (-spring + F_a) / m_s  # Ex. 1.5: the sprung mass
+        x3_dot = x4 - d  # Ex. 1.5: the tyre deflection's rate
+        x4_dot = (spring - k_t * x3 - F_a) / m_u  # Ex. 1.5: the unsprung mass
+        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+
+    def energy(self, x):
+        p = self.params
+        x1, x2, x3, x4 = x
+        return 0.5 * (p["m_s"] * x2**2 + p["m_u"] * x4**2 + p["k_s"] * x1**2 + p["k_t"] * x3**2)
+
+    # --- Exercise 1.5 -------------------------------------------------------------------------------
+    def exercise_1_5_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, y_mujoco, y_book) of Zak's Exercise 1.5: the quarter car at rest, F_a = 0, road velocity
+        d(t) = 0.5 sin(6 t) over [0, 5] s, output y = x2 = z_s_dot (the sprung-mass velocity, m/s).
+
+        d is sampled on the model's own grid (dt) and held over each step, for MuJoCo and for the book's
+        ODE alike, so both integrate one signal."""
+        t = self.grid(EX15_T_FINAL)
+        d = EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1])
+        u = np.column_stack([np.zeros_like(d), d])  # inputs (F_a, d)
+        mj = self.simulate(t_final=EX15_T_FINAL, u=u)
+        book = self.reference(t_final=EX15_T_FINAL, u=u)
+        return mj.t, mj["z_s_dot"], book["z_s_dot"]
+
+    def figure(self, name):
+        """The figure of Zak's Exercise 1.5: the sprung-mass velocity y = x2 driven by the road velocity
+        d = 0.5 sin(6 t), MuJoCo solid and the book's ODE dashed, and |MuJoCo - book| on a log axis, for
+        this plant's parameters (default: Table 1.4's)."""
+        if name != "exercise_1_5":
+            return super().figure(name)
+        from matplotlib.figure import Figure  # here: a plant without its figure needs no matplotlib
+
+        t, y_mj, y_book = self.exercise_1_5_data()
+        fig = Figure(figsize=(8.0, 5.5), dpi=DPI, layout="constrained")
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
+        top.plot(t[:-1], EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1]), color="0.6", linewidth=0.9,
+                 label="road velocity d = 0.5 sin 6t")
+        top.plot(t, y_mj, label="y = z_s_dot, MuJoCo (RK4)", **SIM_STYLE)
+        top.plot(t, y_book, label="y = z_s_dot, book's ODE (Ex. 1.5), scipy DOP853", **REF_STYLE)
+        top.set_ylabel("velocity (m/s)")
+        top.grid(True, alpha=0.3)
+        top.margins(y=0.3)  # room for the legend above the response
+        top.legend(loc="upper center", ncol=3, fontsize="x-small")
+        bottom.semilogy(t, abs_error(y_mj, y_book), color="C0", linewidth=1.2)
+        bottom.set_ylabel("|y MuJoCo - y book| (m/s)")
+        bottom.set_xlabel("t (s)")
+        bottom.grid(True, alpha=0.3)
+        base = {p.name: p.default for p in self.parameters} | self.presets.get(self.preset, {})
+        what = ([f"preset {self.preset}"] if self.preset else []) + [
+            f"{k} = {v:g}" for k, v in self.params.items() if v != base[k]]
+        extra = f" ({', '.join(what)})" if what else ""
+        fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
+                     f"Table 1.4{extra}", fontsize="medium")
+        return fig
+
+
+class QuarterCarDrawSpec(DrawSpec):
+    """What the quarter car's videos draw besides its geoms (dynmodels.drawspec): the springs, the damper,
+    the tyre, the input arrows and the road going by. Drawing only, read from the state; the physics is the
+    MJCF's."""
+
+    plant_class = QuarterCar
     link_radius = 0.05
     video_camera = "road"  # side on, the car at the right, the road it has driven at the left
     # The book's quarter car has no forward speed: the road only rises and falls under the tyre (z_r). A
@@ -178,72 +252,6 @@ class QuarterCar(MujocoPlant):
         x_w = data.body("unsprung").xpos[0]
         return np.array([x_w, 0.0, road_height(model, data) - self.trace_radius])
 
-    def from_mujoco(self, qpos, qvel, act):
-        qpos, qvel, act = np.asarray(qpos), np.asarray(qvel), np.asarray(act)
-        return np.stack([qpos[..., 1], qvel[..., 0] + qvel[..., 1], qpos[..., 0] - act[..., 0], qvel[..., 0]],
-                        axis=-1)
-
-    def f(self, t, x, u):
-        m_s, m_u, k_s, b_s, k_t = (self.params[k] for k in ("m_s", "m_u", "k_s", "b_s", "k_t"))
-        x1, x2, x3, x4 = x  # z_s - z_u, z_s_dot, z_u - z_r, z_u_dot
-        F_a, d = u  # the book's u = F_a, and the road velocity d = z_r_dot
-        spring = k_s * x1 + b_s * (x2 - x4)  # the suspension's force on the sprung mass, downward
-        x1_dot = x2 - x4  # Ex. 1.5: the suspension stroke's rate
-        x2_dot = (-spring + F_a) / m_s  # Ex. 1.5: the sprung mass
-        x3_dot = x4 - d  # Ex. 1.5: the tyre deflection's rate
-        x4_dot = (spring - k_t * x3 - F_a) / m_u  # Ex. 1.5: the unsprung mass
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
-
-    def energy(self, x):
-        p = self.params
-        x1, x2, x3, x4 = x
-        return 0.5 * (p["m_s"] * x2**2 + p["m_u"] * x4**2 + p["k_s"] * x1**2 + p["k_t"] * x3**2)
-
-    # --- Exercise 1.5 -------------------------------------------------------------------------------
-    def exercise_1_5_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(t, y_mujoco, y_book) of Zak's Exercise 1.5: the quarter car at rest, F_a = 0, road velocity
-        d(t) = 0.5 sin(6 t) over [0, 5] s, output y = x2 = z_s_dot (the sprung-mass velocity, m/s).
-
-        d is sampled on the model's own grid (dt) and held over each step, for MuJoCo and for the book's
-        ODE alike, so both integrate one signal."""
-        t = self.grid(EX15_T_FINAL)
-        d = EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1])
-        u = np.column_stack([np.zeros_like(d), d])  # inputs (F_a, d)
-        mj = self.simulate(t_final=EX15_T_FINAL, u=u)
-        book = self.reference(t_final=EX15_T_FINAL, u=u)
-        return mj.t, mj["z_s_dot"], book["z_s_dot"]
-
-    def figure(self, name):
-        """The figure of Zak's Exercise 1.5: the sprung-mass velocity y = x2 driven by the road velocity
-        d = 0.5 sin(6 t), MuJoCo solid and the book's ODE dashed, and |MuJoCo - book| on a log axis, for
-        this plant's parameters (default: Table 1.4's)."""
-        if name != "exercise_1_5":
-            return super().figure(name)
-        from ..plot import DPI, REF_STYLE, SIM_STYLE, Figure, abs_error
-
-        t, y_mj, y_book = self.exercise_1_5_data()
-        fig = Figure(figsize=(8.0, 5.5), dpi=DPI, layout="constrained")
-        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2, 1))
-        top.plot(t[:-1], EX15_AMPLITUDE * np.sin(EX15_FREQUENCY * t[:-1]), color="0.6", linewidth=0.9,
-                 label="road velocity d = 0.5 sin 6t")
-        top.plot(t, y_mj, label="y = z_s_dot, MuJoCo (RK4)", **SIM_STYLE)
-        top.plot(t, y_book, label="y = z_s_dot, book's ODE (Ex. 1.5), scipy DOP853", **REF_STYLE)
-        top.set_ylabel("velocity (m/s)")
-        top.grid(True, alpha=0.3)
-        top.margins(y=0.3)  # room for the legend above the response
-        top.legend(loc="upper center", ncol=3, fontsize="x-small")
-        bottom.semilogy(t, abs_error(y_mj, y_book), color="C0", linewidth=1.2)
-        bottom.set_ylabel("|y MuJoCo - y book| (m/s)")
-        bottom.set_xlabel("t (s)")
-        bottom.grid(True, alpha=0.3)
-        base = {p.name: p.default for p in self.parameters} | self.presets.get(self.preset, {})
-        what = ([f"preset {self.preset}"] if self.preset else []) + [
-            f"{k} = {v:g}" for k, v in self.params.items() if v != base[k]]
-        extra = f" ({', '.join(what)})" if what else ""
-        fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
-                     f"Table 1.4{extra}", fontsize="medium")
-        return fig
-
 
 def road_height(model, data) -> float:
     """z_r: the activation of the actuator ``road``."""
@@ -263,7 +271,7 @@ def tyre_coil(top, bottom, deflection: float, box: float) -> list:
     s = min(1.0, abs(deflection) / box)
     rgba = (*((1 - s) * GREY + s * (RED if deflection < 0 else BLUE)), 1.0)
     radius, wire = TYRE_COIL
-    return MujocoPlant.coil(top, bottom, radius, wire, rgba, turns=TYRE_TURNS, per_turn=12, lead=0.1)
+    return DrawSpec.coil(top, bottom, radius, wire, rgba, turns=TYRE_TURNS, per_turn=12, lead=0.1)
 
 
 class QuarterCarCheck(CheckSpec):

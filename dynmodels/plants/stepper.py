@@ -44,10 +44,10 @@ each: the activation is the phase current, the control the phase voltage. At eve
 computes the phase's torque, -K_b i_a sin(R_t theta) or K_b i_b cos(R_t theta), and the current's rate
 from L di/dt = v - R i + e with the back emf e = K_b omega sin(R_t theta) (phase a) or
 -K_b omega cos(R_t theta) (phase b). ``edit_spec`` writes R, L, K_b and R_t into both configs. State map:
-qpos = theta, qvel = omega, act = (i_a, i_b). For renders, ``decorate`` colours the stator poles by their
-phase currents (red +, blue -; full colour at 12 V / R); the rotor's rim shows its magnet's R_t pole pairs
-(massless visual geoms, south blue and north red: phase a alone holds a south pole under the red a1, unlike
-colours facing), and videos play in slow motion x1/10 (``video_speed``).
+qpos = theta, qvel = omega, act = (i_a, i_b). For renders, ``StepperDrawSpec`` colours the stator poles by
+their phase currents (red +, blue -; full colour at 12 V / R); the rotor's rim shows its magnet's R_t pole
+pairs (massless visual geoms, south blue and north red: phase a alone holds a south pole under the red a1,
+unlike colours facing), and videos play in slow motion x1/10 (its ``video_speed``).
 
 Since |e| <= K_b |omega|, a phase current never exceeds the larger of |i(0)| and the largest
 (|v| + K_b |omega|) / R so far; ``check_run`` raises SimulationError for a run beyond that bound by 1 %
@@ -74,6 +74,7 @@ import mujoco
 import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
+from ..drawspec import DrawSpec
 from ..errors import InputError, SimulationError
 from ..params import Param
 from ..plant import MujocoPlant
@@ -124,9 +125,6 @@ class Stepper(MujocoPlant):
     presets = {"lossless": {"R": 0.0, "B": 0.0}}
     uses_plugins = True
     t_final = 0.5
-    # videos in slow motion x1/10: the 0.5 s check run plays for 5 s, and at 30 fps the rotor (about
-    # 25 rad/s) turns 5 degrees a frame and the field (20 Hz electrical) 24 electrical degrees
-    video_speed = 0.1
     default_x0 = (0.0, 0.0, 0.0, 0.0)
 
     @property
@@ -192,18 +190,6 @@ class Stepper(MujocoPlant):
             f"back emf can drive through R = {R:g} ohm; the step dt = {t[1] - t[0]:g} s is too coarse for "
             f"this run", float(t[k]), x[k].copy())
 
-    def decorate(self, model, data):
-        """The stator poles coloured by their phase currents (red +, blue -; full colour at 12 V / R), the
-        two ends of a phase's pair as opposite poles."""
-        i_max = 12.0 / self.params["R"] if self.params["R"] > 0 else 1.0
-        for phase, current in zip("ab", data.act):
-            level = min(1.0, abs(current) / i_max)
-            rgba = [0.5 + 0.5 * level, 0.5 - 0.3 * level, 0.5 - 0.3 * level, 1] if current >= 0 else \
-                [0.5 - 0.3 * level, 0.5 - 0.2 * level, 0.5 + 0.5 * level, 1]
-            for pole, sign in ((1, 1.0), (2, -1.0)):
-                g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"pole_{phase}{pole}")
-                model.geom_rgba[g] = rgba if sign > 0 else rgba[2::-1] + [1]
-
     def step_voltages(self, steps, rate, voltage=5.0, mode="full", dt=None, dwell=0.0):
         """Phase voltages (N, 2) on the model's step grid for a sequence of step commands.
 
@@ -249,6 +235,28 @@ class Stepper(MujocoPlant):
         run = self.run_steps(n, rate, voltage, mode)
         step = self.step_angle / (2 if mode == "half" else 1)
         return n - round((run.x[-1, 0] - run.x[0, 0]) / step)
+
+
+class StepperDrawSpec(DrawSpec):
+    """How the stepper's videos are drawn (dynmodels.drawspec): slow motion, and the stator poles coloured
+    by the phase currents. Drawing only: the physics is the MJCF's and the plugin's."""
+
+    plant_class = Stepper
+    # videos in slow motion x1/10: the 0.5 s check run plays for 5 s, and at 30 fps the rotor (about
+    # 25 rad/s) turns 5 degrees a frame and the field (20 Hz electrical) 24 electrical degrees
+    video_speed = 0.1
+
+    def decorate(self, model, data):
+        """The stator poles coloured by their phase currents (red +, blue -; full colour at 12 V / R), the
+        two ends of a phase's pair as opposite poles."""
+        i_max = 12.0 / self.plant.params["R"] if self.plant.params["R"] > 0 else 1.0
+        for phase, current in zip("ab", data.act):
+            level = min(1.0, abs(current) / i_max)
+            rgba = [0.5 + 0.5 * level, 0.5 - 0.3 * level, 0.5 - 0.3 * level, 1] if current >= 0 else \
+                [0.5 - 0.3 * level, 0.5 - 0.2 * level, 0.5 + 0.5 * level, 1]
+            for pole, sign in ((1, 1.0), (2, -1.0)):
+                g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"pole_{phase}{pole}")
+                model.geom_rgba[g] = rgba if sign > 0 else rgba[2::-1] + [1]
 
 
 class StepperCheck(CheckSpec):

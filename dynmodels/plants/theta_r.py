@@ -40,6 +40,7 @@ energy_tol = 1e-7 instead of the default 1e-8: with u = 0 the energy run flings 
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -103,7 +104,12 @@ class ThetaR(MujocoPlant):
         return (0.5 * m1 * r1**2 * w**2 + 0.5 * m2 * (v**2 + r**2 * w**2)
                 + (m1 * r1 + m2 * r) * g * np.sin(theta))
 
-    # --- the video (dynmodels.render): drawing only, read from the state; the physics is the MJCF's -------
+
+class ThetaRDrawSpec(DrawSpec):
+    """What the theta-r robot's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from
+    the state; the physics is the MJCF's."""
+
+    plant_class = ThetaR
     link_radius = 0.06  # the arrows 3 cm wide, for an arm 1 to 2 m long
     arrow_length = 0.8  # m, an arrow at its check box's full input (T_theta 150 N m, F_r 60 N)
     arrow_front = -0.2  # y of the arrows: in front of the masses (radius 0.14 and 0.1), towards the cameras

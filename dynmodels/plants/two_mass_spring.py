@@ -35,6 +35,7 @@ The check runs start from x0 = (0.5, 0, 0, 0), the spring stretched 0.5 m; the o
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -88,6 +89,12 @@ class TwoMassSpring(MujocoPlant):
         p = self.params
         return 0.5 * (p["m1"] * x[1] ** 2 + p["m2"] * x[3] ** 2 + p["k"] * (x[0] - x[2]) ** 2)
 
+
+class TwoMassSpringDrawSpec(DrawSpec):
+    """What the two-mass-spring's videos draw besides its geoms (dynmodels.drawspec): drawing only, read
+    from the state; the physics is the MJCF's."""
+
+    plant_class = TwoMassSpring
     arrow_length = 1.0  # m, the arrow at the check box's full u (2 N)
     video_camera = "track"  # videos: the carts drift off (the rigid-body mode); this camera follows them
     arrow_front = -0.13  # y of the arrow: on cart 1's face towards the cameras (the cart's is at -0.1)

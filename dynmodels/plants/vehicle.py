@@ -59,10 +59,10 @@ is recorded as the signal "X", and ``path`` gives (X, Y) (for the book's model X
 steering inputs on a run's grid: ``step_steer`` (the book's step), ``lane_change``, ``double_lane_change``.
 Videos (dynmodels.render; drawing only, no mass): a schematic car body and cabin on four wheels 1.7 m
 apart (``TRACK``: the bicycle model lumps each axle's two tyres) on a road of seven 3.5 m lanes (the
-suite's ``LANE``), X = -20 m to 200 m; ``decorate`` steers the drawn wheels by delta_f and delta_r and
-makes the tyres glow with the lateral force they carry, (1.44)-(1.47); ``trace`` draws the centre of
-gravity's path on the road and ``links`` the steering inputs as arrows over the axles; the camera
-``chase`` follows the car from behind and above, ``above`` from overhead.
+suite's ``LANE``), X = -20 m to 200 m; ``VehicleDrawSpec`` steers the drawn wheels by delta_f and
+delta_r and makes the tyres glow with the lateral force they carry, (1.44)-(1.47) (``decorate``), draws
+the centre of gravity's path on the road (``trace``) and the steering inputs as arrows over the axles
+(``links``); the camera ``chase`` follows the car from behind and above, ``above`` from overhead.
 
 Checks
 The generic checks compare MuJoCo with the truth model, at the default tolerances; there is no energy
@@ -84,6 +84,7 @@ import mujoco
 import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
+from ..drawspec import DrawSpec
 from ..errors import InputError
 from ..params import Param
 from ..plant import MujocoPlant
@@ -150,22 +151,6 @@ class Vehicle(MujocoPlant):
     t_final = 10.0
     default_x0 = (0.0, 0.0, 0.0, 0.0)
     linear = True  # (1.54), the design model, is linear (f_truth is not: it keeps the exact slip angles)
-    video_camera = "chase"  # videos: behind and above the car, following it; the lanes and the path in view
-    link_radius = 0.2  # the input arrows 0.1 m thick: readable at a car's scale
-    trace_radius = 0.05
-    trace_rgba = (1.0, 0.85, 0.1, 1.0)  # yellow: apart from the white lane paint and the orange input arrows
-
-    def __init__(self, preset=None, **params):
-        super().__init__(preset, **params)
-        m = self.model
-        self._wheels = {axle: [_id(m, "geom", f"{axle}_{side}") for side in ("left", "right")]
-                        for axle in ("front", "rear")}
-        # the unsteered wheels' orientation (the axle along the body's Y), which decorate turns about Z
-        self._wheel_quat = {axle: m.geom_quat[ids].copy() for axle, ids in self._wheels.items()}
-        self._rubber = m.mat_rgba[_id(m, "material", "rubber")].copy()
-        self._car = _id(m, "body", "car")
-        self._xy = [m.jnt_qposadr[_id(m, "joint", j)] for j in ("X", "Y")]
-        self._axles = [_id(m, "site", s) for s in ("front_axle", "rear_axle")]
 
     def edit_spec(self, spec):
         p = self.params
@@ -179,49 +164,6 @@ class Vehicle(MujocoPlant):
         tyres = spec.plugins[0]
         tyres.config = {**tyres.config,
                         **{k: repr(p[k]) for k in ("l1", "l2", "C_af", "C_ar", "F_peak", "C_shape")}}
-
-    # --- the video (dynmodels.render): drawing only, the physics is the MJCF's ------------------------
-    def slip_angles(self, qpos, qvel, act, delta):
-        """(alpha_f, alpha_r), the exact slip angles (1.46)-(1.47) of a MuJoCo state steered delta."""
-        p = self.params
-        x1, _, x3, _ = self.from_mujoco(qpos, qvel, act)
-        return (delta[0] - np.arctan2(p["l1"] * x3 + x1, p["v_x"]),
-                delta[1] + np.arctan2(p["l2"] * x3 - x1, p["v_x"]))
-
-    def decorate(self, model, data):
-        """Steer the drawn wheels by the held input, the front ones by delta_f and the rear ones by delta_r
-        (SAE: + to the right, clockwise seen from above, so -delta about MuJoCo's Z), and make each axle's
-        tyres glow with the lateral force F_y(alpha) they carry at the exact slip angles, (1.44)-(1.47).
-        Writes the render's copy of the model and, by mj_kinematics from the same qpos, data's positions:
-        nothing a step reads, so the run goes on bit for bit as ``simulate``'s."""
-        p = self.params
-        delta = np.asarray(data.ctrl, float)
-        turn, quat = np.empty(4), np.empty(4)
-        slips = self.slip_angles(data.qpos, data.qvel, data.act, delta)
-        for k, (axle, alpha) in enumerate(zip(("front", "rear"), slips)):
-            stiffness = p["C_af"] if axle == "front" else p["C_ar"]
-            full = p["F_peak"] if p["F_peak"] > 0 else stiffness * LINEAR_RANGE
-            glow = np.sqrt(min(1.0, abs(float(self.tyre(alpha, stiffness))) / full))
-            mujoco.mju_axisAngle2Quat(turn, np.array([0.0, 0.0, 1.0]), -delta[k])
-            for g, base in zip(self._wheels[axle], self._wheel_quat[axle]):
-                mujoco.mju_mulQuat(quat, turn, base)
-                model.geom_quat[g] = quat
-                model.geom_rgba[g] = self._rubber + glow * (SLIP_RGBA - self._rubber)
-        mujoco.mj_kinematics(model, data)  # the steered wheels' geom_xmat, which update_scene draws
-
-    def trace(self, model, data):
-        """The driven path: the centre of gravity's X, Y, on the road."""
-        return np.array([data.qpos[self._xy[0]], data.qpos[self._xy[1]], TRACE_HEIGHT])
-
-    def links(self, model, data):
-        """The steering inputs as arrows over their axles, to the car's right for + (SAE), ARROW_LENGTH
-        long at the check's full steer (the wheels' own angle, a few degrees, is hard to see); none below
-        ARROW_MIN of it."""
-        right = -data.xmat[self._car].reshape(3, 3)[:, 1]
-        full = VehicleCheck.input_box
-        return [self.input_arrow(data.site_xpos[s] + [0.0, 0.0, ARROW_HEIGHT], right, data.ctrl[k], full[k],
-                                 ARROW_LENGTH)
-                for k, s in enumerate(self._axles) if abs(data.ctrl[k]) >= ARROW_MIN * full[k]]
 
     # MuJoCo's frame has Y left and yaw counter-clockwise, the book's y right and theta clockwise:
     # psi = -theta, r = -omega_z, body lateral velocity v = -y_dot; the fixed-frame Y is the same.
@@ -322,6 +264,71 @@ class Vehicle(MujocoPlant):
         first = self.lane_change(t, delta, period, t_on)
         back = self.lane_change(t, -delta, period, t_on + period + dwell)
         return first + back
+
+
+class VehicleDrawSpec(DrawSpec):
+    """What the vehicle's videos draw besides its geoms (dynmodels.drawspec): steered, glowing wheels, the
+    driven path and the steering arrows. Drawing only: the physics is the MJCF's and the tyre plugin's."""
+
+    plant_class = Vehicle
+    video_camera = "chase"  # videos: behind and above the car, following it; the lanes and the path in view
+    link_radius = 0.2  # the input arrows 0.1 m thick: readable at a car's scale
+    trace_radius = 0.05
+    trace_rgba = (1.0, 0.85, 0.1, 1.0)  # yellow: apart from the white lane paint and the orange input arrows
+
+    def __init__(self, plant):
+        super().__init__(plant)
+        m = plant.model
+        self._wheels = {axle: [_id(m, "geom", f"{axle}_{side}") for side in ("left", "right")]
+                        for axle in ("front", "rear")}
+        # the unsteered wheels' orientation (the axle along the body's Y), which decorate turns about Z
+        self._wheel_quat = {axle: m.geom_quat[ids].copy() for axle, ids in self._wheels.items()}
+        self._rubber = m.mat_rgba[_id(m, "material", "rubber")].copy()
+        self._car = _id(m, "body", "car")
+        self._xy = [m.jnt_qposadr[_id(m, "joint", j)] for j in ("X", "Y")]
+        self._axles = [_id(m, "site", s) for s in ("front_axle", "rear_axle")]
+
+    def slip_angles(self, qpos, qvel, act, delta):
+        """(alpha_f, alpha_r), the exact slip angles (1.46)-(1.47) of a MuJoCo state steered delta."""
+        p = self.plant.params
+        x1, _, x3, _ = self.plant.from_mujoco(qpos, qvel, act)
+        return (delta[0] - np.arctan2(p["l1"] * x3 + x1, p["v_x"]),
+                delta[1] + np.arctan2(p["l2"] * x3 - x1, p["v_x"]))
+
+    def decorate(self, model, data):
+        """Steer the drawn wheels by the held input, the front ones by delta_f and the rear ones by delta_r
+        (SAE: + to the right, clockwise seen from above, so -delta about MuJoCo's Z), and make each axle's
+        tyres glow with the lateral force F_y(alpha) they carry at the exact slip angles, (1.44)-(1.47).
+        Writes the render's copy of the model and, by mj_kinematics from the same qpos, data's positions:
+        nothing a step reads, so the run goes on bit for bit as ``simulate``'s."""
+        p = self.plant.params
+        delta = np.asarray(data.ctrl, float)
+        turn, quat = np.empty(4), np.empty(4)
+        slips = self.slip_angles(data.qpos, data.qvel, data.act, delta)
+        for k, (axle, alpha) in enumerate(zip(("front", "rear"), slips)):
+            stiffness = p["C_af"] if axle == "front" else p["C_ar"]
+            full = p["F_peak"] if p["F_peak"] > 0 else stiffness * LINEAR_RANGE
+            glow = np.sqrt(min(1.0, abs(float(self.plant.tyre(alpha, stiffness))) / full))
+            mujoco.mju_axisAngle2Quat(turn, np.array([0.0, 0.0, 1.0]), -delta[k])
+            for g, base in zip(self._wheels[axle], self._wheel_quat[axle]):
+                mujoco.mju_mulQuat(quat, turn, base)
+                model.geom_quat[g] = quat
+                model.geom_rgba[g] = self._rubber + glow * (SLIP_RGBA - self._rubber)
+        mujoco.mj_kinematics(model, data)  # the steered wheels' geom_xmat, which update_scene draws
+
+    def trace(self, model, data):
+        """The driven path: the centre of gravity's X, Y, on the road."""
+        return np.array([data.qpos[self._xy[0]], data.qpos[self._xy[1]], TRACE_HEIGHT])
+
+    def links(self, model, data):
+        """The steering inputs as arrows over their axles, to the car's right for + (SAE), ARROW_LENGTH
+        long at the check's full steer (the wheels' own angle, a few degrees, is hard to see); none below
+        ARROW_MIN of it."""
+        right = -data.xmat[self._car].reshape(3, 3)[:, 1]
+        full = VehicleCheck.input_box
+        return [self.input_arrow(data.site_xpos[s] + [0.0, 0.0, ARROW_HEIGHT], right, data.ctrl[k], full[k],
+                                 ARROW_LENGTH)
+                for k, s in enumerate(self._axles) if abs(data.ctrl[k]) >= ARROW_MIN * full[k]]
 
 
 class VehicleCheck(CheckSpec):
