@@ -29,7 +29,7 @@ from .drawspec import ERROR_FLOOR as ERROR_FLOOR
 from .errors import InputError
 from .files import check_output, write_atomic
 from .plant import MujocoPlant, OdePlant, Plant
-from .plants import figure_owner, plant_class, registry
+from .plants import figure_owner, load, registry
 from .trajectory import Trajectory
 from .videoargs import MAX_FRAMES as MAX_FRAMES
 from .videoargs import check_frames, check_video_args
@@ -183,7 +183,7 @@ def plot(name: str, path, preset: str | None = None, *, x0=None, t_final=None, d
     ``exercise_1_5``), that plant's ``figure(name)``; save it at ``path`` (.png). Returns the path."""
     path = _png_path(path)  # before the run: a bad path should not cost a simulation
     if name in registry():
-        fig = compare(plant_class(name)(preset, **params), x0=x0, t_final=t_final, dt=dt)
+        fig = compare(load(name, preset, **params), x0=x0, t_final=t_final, dt=dt)
     else:
         owner = figure_owner(name)
         if x0 is not None or t_final is not None or dt is not None:
