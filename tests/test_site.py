@@ -18,7 +18,7 @@ from _site import build, warnings
 from playwright.sync_api import sync_playwright
 
 import dynmodels
-from dynmodels import cli, docs
+from dynmodels import cli, docs, gallery
 
 ROOT = Path(__file__).resolve().parents[1]
 def test_the_site_builds_strict_without_a_warning(site):
@@ -37,10 +37,15 @@ def test_the_site_builds_strict_without_a_warning(site):
 
 def test_the_generated_pages_are_the_registry_and_the_cli(site):
     folder, _, _ = site
+    unrendered = gallery.unrendered(gallery.read_gallery(ROOT / "renders"))
     for name in dynmodels.names():
         page = (folder / "plants" / f"{name}.html").read_text()
-        assert f'<video src="../renders/{name}.mp4"' in page and (folder / "renders" / f"{name}.mp4").is_file()
-        assert f'src="../renders/{name}_check.png"' in page and (folder / "renders" / f"{name}_check.png").is_file()
+        if name in unrendered:  # a new plant: its page says so, and how to render it
+            assert "No video in the gallery yet" in page and f"dynmodels tour --plants {name}" in page
+        else:
+            assert f'<video src="../renders/{name}.mp4"' in page and (folder / "renders" / f"{name}.mp4").is_file()
+            assert (f'src="../renders/{name}_check.png"' in page
+                    and (folder / "renders" / f"{name}_check.png").is_file())
         for p in docs.describe(name)["parameters"]:  # the registry's parameter table
             assert f"<code>{p['name']}</code>" in page, (name, p["name"])
     cli_page = (folder / "cli.html").read_text()
@@ -144,7 +149,8 @@ def test_every_page_loads_and_every_link_video_and_image_works(site):
                 if target not in seen or unquote(parts.fragment) not in seen[target]["ids"]:
                     problems.append(f"{name}: link {href} -> no element id {parts.fragment!r} on {target}")
     print(f"  {links} internal links, {videos} videos, {images} images")
-    assert videos >= len(dynmodels.names()) and images >= len(dynmodels.names())
+    rendered = len(set(gallery.read_gallery(ROOT / "renders")) & set(dynmodels.names()))  # a new plant: no video yet
+    assert videos >= rendered and images >= rendered
     assert not problems, "\n".join(problems)
 
 
