@@ -182,6 +182,24 @@ class HeldInput:
         """The input of the first step where it is known before the run (zero for feedback)."""
         return self.array[0] if self.array is not None and len(self.array) else np.zeros(len(self.names))
 
+    def as_batch(self) -> BatchInput:
+        """This run's input as a batch of one, for the code that runs batches (a single run is a batch of
+        one): ``array`` (1, N, m), a view of this one's, and ``at`` asking a feedback law for the run's own
+        state (n,), its value checked and named as this run's (``u(t, x)``, shape (m,)).
+
+        Returns
+        -------
+        BatchInput
+            B = 1.
+
+        Examples
+        --------
+        >>> from dynmodels.inputs import HeldInput
+        >>> HeldInput.build([0.5], 3, ("tau",)).as_batch().array.shape
+        (1, 3, 1)
+        """
+        return _OneRun(self.names, 1, None if self.array is None else self.array[None], self.feedback, self)
+
 
 def prepare(plant, x0, t_final, u, dt, t0):
     """Checked arguments shared by MuJoCo runs and the reference: x0, the time grid, dt and the held input.
@@ -240,6 +258,17 @@ class BatchInput:
         if self.array is not None and self.array.shape[1]:
             return self.array[:, 0]
         return np.zeros((self.batch, len(self.names)))
+
+
+@dataclass
+class _OneRun(BatchInput):
+    """A HeldInput as a batch of one (``HeldInput.as_batch``)."""
+
+    run: HeldInput | None = None
+
+    def at(self, k: int, t: float, X: np.ndarray) -> np.ndarray:
+        """(1, m): the run's input over step k, from its own ``at`` on its state X[0]."""
+        return self.run.at(k, t, X[0])[None]
 
 
 def state_batch(x0, plant, batch: int | None) -> np.ndarray:

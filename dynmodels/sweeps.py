@@ -419,13 +419,46 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
     """
     if out is not None:
         check_output(out, SUFFIXES, field=field)
+    ray = _check_engine(engine, ray_address)
+    cls = plant_class(name)
+    fixed, dims, values, points = _check_grid(cls, grid, params, preset, u)
+    n_points = len(points)
+    chunk = _check_chunk(chunk, n_points)
+    t, step, runs, t_final = _check_runs(cls, preset, fixed, points, x0, t_final, u, dt, t0, integrator)
+    n_vars = len(cls.states) + len(cls.inputs)
+    samples = n_points * (runs or 1) * len(t)
+    limits.check_size("samples", samples, 8 * (n_vars + 1), "sweep fewer points, shorten t_final or raise dt")
+    if out is not None:
+        check_output(out, SUFFIXES, 8 * samples * (n_vars + 1) + 65536, field=field)
+
+    if ray is not None:
+        _connect(ray, ray_address)
+    chunk = chunk or _default_chunk(n_points, ray)
+    chunks = [points[i:i + chunk] for i in range(0, n_points, chunk)]
+    # threads: a Ray task has one CPU of the cluster; this process has the cores it may run on
+    job = {"name": cls.name, "preset": preset, "fixed": fixed, "x0": x0, "t_final": t_final, "u": u, "dt": dt,
+           "t0": t0, "integrator": integrator, "step": step, "threads": 1 if ray is not None else sim.cores()}
+    shape = tuple(len(v) for v in values) + ((runs,) if runs is not None else ())
+    info, arrays = _collect(cls, job, chunks, ray, bool(progress), shape, len(dims), len(t))
+    ds = _dataset(cls, dims, values, runs, info, arrays, shape, preset, fixed, t_final, t0)
+    if out is not None:
+        dataset_to_file(ds, out, field=field)
+    return ds
+
+
+def _check_engine(engine, ray_address):
+    """The ray module for ``engine="ray"`` (None for "local"), after checking the engine and the address."""
     if engine not in ENGINES:
         raise InputError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
     ray = _ray() if engine == "ray" else None
     if ray_address is not None and (engine != "ray" or not isinstance(ray_address, str)):
         raise InputError(f"ray_address must be a Ray address (a str: 'auto', 'ray://HOST:10001') with "
                          f"engine='ray', got {ray_address!r} with engine={engine!r}")
-    cls = plant_class(name)
+    return ray
+
+
+def _check_grid(cls, grid, params, preset, u):
+    """(fixed parameters, grid dimensions, their values, every point's parameters), all checked."""
     if params is not None and not isinstance(params, Mapping):
         raise InputError(f"params must be a dict {{parameter: value}} of the parameters not swept, got {params!r}")
     fixed = dict(params or {})
@@ -433,17 +466,18 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
     if callable(u):
         raise InputError("u must be None, a constant or an array in a sweep: a feedback u(t, x) cannot follow "
                          "each point's parameters")
-    points = _check_points(cls, preset, fixed, dims, values)
-    n_points = len(points)
-    chunk = _check_chunk(chunk, n_points)
+    return fixed, dims, values, _check_points(cls, preset, fixed, dims, values)
 
-    first = _build(cls, preset, fixed, points[0])
-    batch = is_batch(x0, u)
+
+def _check_runs(cls, preset, fixed, points, x0, t_final, u, dt, t0, integrator):
+    """(the time grid, the step, B or None, t_final) of every point's run, the run arguments checked
+    against the first point (and, for a scipy plant with dt not given, every point's step)."""
+    first = _build(cls, preset, fixed, points[0])  # dropped on return: the chunks build their own models
     if integrator is not None:
         if not isinstance(first, MujocoPlant):
             raise InputError(f"{cls.name} is integrated by scipy; integrator applies to MuJoCo plants only")
         sim.integrator_enum(integrator)
-    if batch:
+    if is_batch(x0, u):
         X0, t, step, _ = prepare_batch(first, x0, t_final, u, dt, t0)
         runs = len(X0)
     else:
@@ -452,30 +486,24 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
     if dt is None and not isinstance(first, MujocoPlant):  # cheap to build (no model): every point now
         for point in points[1:]:
             _check_step(_build(cls, preset, fixed, point), point, step)
-    n_vars = len(cls.states) + len(cls.inputs)
-    samples = n_points * (runs or 1) * len(t)
-    limits.check_size("samples", samples, 8 * (n_vars + 1), "sweep fewer points, shorten t_final or raise dt")
-    if out is not None:
-        check_output(out, SUFFIXES, 8 * samples * (n_vars + 1) + 65536, field=field)
-    t_final = float(first.t_final if t_final is None else t_final)
-    del first  # its model: the chunks build their own
+    return t, step, runs, float(first.t_final if t_final is None else t_final)
 
+
+def _default_chunk(n_points: int, ray) -> int:
+    """Points a chunk: enough to keep every core (a Ray cluster's CPUs: four tasks each) busy, and at
+    least 1/32 of the points, so that the progress moves."""
+    share = math.ceil(n_points / 32)
     if ray is not None:
-        _connect(ray, ray_address)
-    if chunk is None:
-        share = math.ceil(n_points / 32)
-        if engine == "ray":
-            cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
-            chunk = max(1, math.ceil(n_points / (4 * cpus)))
-        else:
-            chunk = min(n_points, max(sim.cores(), share))
-    chunks = [points[i:i + chunk] for i in range(0, n_points, chunk)]
-    # threads: a Ray task has one CPU of the cluster; this process has the cores it may run on
-    job = {"name": cls.name, "preset": preset, "fixed": fixed, "x0": x0, "t_final": t_final, "u": u, "dt": dt,
-           "t0": t0, "integrator": integrator, "step": step, "threads": 1 if ray is not None else sim.cores()}
+        cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        return max(1, math.ceil(n_points / (4 * cpus)))
+    return min(n_points, max(sim.cores(), share))
 
-    shape = tuple(len(v) for v in values) + ((runs,) if runs is not None else ())
-    bar = _Progress(n_points, f"sweep {cls.name}", bool(progress))
+
+def _collect(cls, job, chunks, ray, progress: bool, shape, n_dims: int, n_t: int):
+    """Run the chunks (locally, or as Ray tasks) and gather their numbers in order: (the first chunk's
+    result, {variable: (points, [B], time)}). An input's last sample is NaN (it is held over a step)."""
+    n_points = sum(map(len, chunks))
+    bar = _Progress(n_points, f"sweep {cls.name}", progress)
     results = None
     try:
         results = (_local_engine(job, chunks, bar.update) if ray is None
@@ -486,7 +514,7 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
             if arrays is None:  # the result, allocated once its variables (a MuJoCo signal) are known
                 info = part
                 names = cls.states + cls.inputs + tuple(part["signals"])
-                arrays = {v: np.empty((n_points, *shape[len(dims):], len(t))) for v in names}
+                arrays = {v: np.empty((n_points, *shape[n_dims:], n_t)) for v in names}
             for i, s in enumerate(cls.states):
                 arrays[s][done:done + k] = part["x"][..., i]
             for i, s in enumerate(cls.inputs):
@@ -499,10 +527,7 @@ def sweep(name: str, grid: Mapping, x0=None, t_final=None, u=None, dt=None, *, t
         bar.close()
         if results is not None:
             results.close()  # Ray: cancels the tasks still running after an error
-    ds = _dataset(cls, dims, values, runs, info, arrays, shape, preset, fixed, t_final, t0)
-    if out is not None:
-        dataset_to_file(ds, out, field=field)
-    return ds
+    return info, arrays
 
 
 def _dataset(cls, dims, values, runs, info, arrays, shape, preset, fixed, t_final, t0):

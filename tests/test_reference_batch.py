@@ -209,7 +209,7 @@ def test_the_stack_meets_each_runs_tolerance():
     assert np.abs(batch.x[0] - tight.x).max() <= 1.5 * single
     assert batch.meta["stacked_rtol"] == pytest.approx(1e-12 / 8) and batch.meta["rtol"] == 1e-12
     assert reference.stacked_tolerance("LSODA", 1e-10, 1e-12, 64) == (1e-10, 1e-12)  # the max norm
-    chunks = reference._chunks("DOP853", 1e-12, 5000)
+    chunks = reference.stacks("DOP853", 1e-12, 5000)
     assert len(chunks) == 3 and max(c.stop - c.start for c in chunks) <= 2029
 
 

@@ -143,14 +143,11 @@ def test_the_guards_only_observe(monkeypatch):
             lambda: dynmodels.load("mass_spring_damper").reference(t_final=1.0, u=[2.0])]
     guarded = [run().x for run in runs]
 
-    class Bare:
-        def __init__(self, plant, rhs, *args):
-            self.rhs = rhs
+    class Bare(reference.Guard):
+        def __call__(self, t, y, u):  # the stack's right-hand side, nothing observed
+            return self.flat(np.asarray(self.rhs(t, self.columns(y), u), float))
 
-        def __call__(self, t, z, u):
-            return self.rhs(t, z, u)
-
-    monkeypatch.setattr(reference, "_Guard", Bare)
+    monkeypatch.setattr(reference, "Guard", Bare)
     monkeypatch.setattr(reference, "check_stiffness", lambda *a: None)
     for x, run in zip(guarded, runs):
         np.testing.assert_array_equal(x, run().x)
