@@ -9,6 +9,7 @@ stepping, the reference, linearization, the cross-check) is generic and lives ou
 from __future__ import annotations
 
 import copy
+import warnings
 from collections.abc import Mapping
 from typing import ClassVar
 
@@ -18,7 +19,7 @@ import numpy as np
 from . import mjwarn, plugins, sim
 from . import reference as _reference
 from .errors import InputError, ParameterError, SimulationError
-from .inputs import is_batch, state_vector, time_grid
+from .inputs import state_vector, time_grid
 from .params import Param, resolve
 from .trajectory import Trajectory
 
@@ -460,7 +461,7 @@ class Plant:
 
         A batch (x0 (B, n), or u (B, N, m)) returns a batched Trajectory: the B runs stacked into one
         solve_ivp per stretch of equal inputs, at tolerances scaled so that every run meets
-        rtol = atol = 1e-12 (``dynmodels.reference.integrate_batch``), or the hold on all runs at once.
+        rtol = atol = 1e-12 (``dynmodels.reference.integrate``), or the hold on all runs at once.
 
         Parameters
         ----------
@@ -499,10 +500,9 @@ class Plant:
         True
         """
         rhs = self.rhs(model)
-        batch = is_batch(x0, u)
         if self.linear and (model == "book" or not self.has_truth_model):
-            return (_reference.hold_batch if batch else _reference.hold)(self, x0, t_final, u, dt, t0)
-        return (_reference.integrate_batch if batch else _reference.integrate)(self, x0, t_final, u, dt, t0, rhs=rhs)
+            return _reference.hold(self, x0, t_final, u, dt, t0)
+        return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=rhs)
 
     # --- linear models ----------------------------------------------------------------------------
     def _operating_point(self, x, u):
@@ -512,7 +512,8 @@ class Plant:
         u = np.zeros(len(self.inputs)) if u is None else state_vector(u, self.inputs, "u", kind="inputs")
         return x, u
 
-    def linearize(self, x, u=None, source: str = "book") -> tuple[np.ndarray, np.ndarray]:
+    def linearize(self, x, u=None, model: str = "book", *, source: str | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
         """(A, B) of x_dot = f(x, u) at the operating point (x, u), by central differences (error about
         1e-9 relative).
 
@@ -522,9 +523,12 @@ class Plant:
             The state (n,) to linearize at.
         u : array_like, optional
             The input (m,); None: zero.
-        source : {"book", "truth", "mujoco"}, default "book"
+        model : {"book", "truth", "mujoco"}, default "book"
             "book" differentiates the book's ODE, "truth" the exact equations of the MuJoCo model
-            (``f_truth``), "mujoco" the MuJoCo model itself (MuJoCo plants).
+            (``f_truth``), "mujoco" the MuJoCo model itself (MuJoCo plants): the choice ``reference``
+            and ``rhs`` name ``model`` too.
+        source : str, optional
+            Deprecated: the old name of ``model`` (a DeprecationWarning).
 
         Returns
         -------
@@ -536,8 +540,8 @@ class Plant:
         Raises
         ------
         InputError
-            A bad x or u, an input for a plant without inputs, an unknown source, or "mujoco" for a plant
-            that is not MuJoCo's.
+            A bad x or u, an input for a plant without inputs, an unknown model, "mujoco" for a plant
+            that is not MuJoCo's, or ``model`` and ``source`` both given and different.
 
         Examples
         --------
@@ -547,19 +551,22 @@ class Plant:
         array([[ 0.,  1.],
                [-10.,  0.]])
         """
+        if source is not None:
+            warnings.warn("linearize(source=...) is deprecated; use model=", DeprecationWarning, stacklevel=2)
+            model = _renamed(model, source)
         x, u = self._operating_point(x, u)
         rhs = {"book": lambda xx, uu: self.f(0.0, xx, uu), "truth": lambda xx, uu: self.f_truth(0.0, xx, uu),
-               "mujoco": self._mujoco_rhs}.get(source)
+               "mujoco": self._mujoco_rhs}.get(model)
         if rhs is None:
-            raise InputError(f"source must be 'book', 'truth' or 'mujoco', got {source!r}")
+            raise InputError(f"model must be 'book', 'truth' or 'mujoco', got {model!r}")
 
         return (_reference.central_jacobian(lambda xx: rhs(xx, u), x, len(x)),
                 _reference.central_jacobian(lambda uu: rhs(x, uu), u, len(x)))
 
     def _mujoco_rhs(self, x, u):
-        raise InputError(f"{self.name} is not a MuJoCo plant; use source='book'")
+        raise InputError(f"{self.name} is not a MuJoCo plant; use model='book'")
 
-    def ss(self, x, u=None, source: str = "book", outputs=None):
+    def ss(self, x, u=None, model: str = "book", outputs=None, *, source: str | None = None):
         """A python-control ``StateSpace`` of the linearization at (x, u) (``linearize``), with the
         plant's state, input and output names.
 
@@ -569,10 +576,12 @@ class Plant:
             The state (n,) to linearize at.
         u : array_like, optional
             The input (m,); None: zero.
-        source : {"book", "truth", "mujoco"}, default "book"
+        model : {"book", "truth", "mujoco"}, default "book"
             What is differentiated, as in ``linearize``.
         outputs : str or sequence of str, optional
             State names for the output y = C x; None: the book's outputs (``outputs``), else every state.
+        source : str, optional
+            Deprecated: the old name of ``model`` (a DeprecationWarning).
 
         Returns
         -------
@@ -583,7 +592,7 @@ class Plant:
         ------
         InputError
             The plant has no inputs (``linearize(x)`` gives its A), an output that is not a state name, or
-            a bad x, u or source.
+            a bad x, u or model.
 
         Examples
         --------
@@ -594,10 +603,13 @@ class Plant:
         """
         import control
 
+        if source is not None:
+            warnings.warn("ss(source=...) is deprecated; use model=", DeprecationWarning, stacklevel=2)
+            model = _renamed(model, source)
         if not self.inputs:
             raise InputError(f"{self.name} has no inputs, and python-control's StateSpace needs one; "
                              f"linearize(x) gives its A")
-        A, B = self.linearize(x, u, source)
+        A, B = self.linearize(x, u, model)
         if isinstance(outputs, str):  # one name, not its letters
             outputs = (outputs,)
         outputs = tuple(outputs or self.outputs or self.states)
@@ -1033,7 +1045,7 @@ class OdePlant(Plant):
         """The book's ODE integrated by scipy with ``solver`` (the co-simulation), in ``coordinates`` where
         the plant gives them; a batch (x0 (B, n) or u (B, N, m)) as one stacked solve_ivp per stretch of
         equal inputs, at ``solver``'s tolerances for every run (LSODA's error norm is the max over the
-        components: ``dynmodels.reference.integrate_batch``).
+        components: ``dynmodels.reference.integrate``).
 
         Parameters
         ----------
@@ -1072,8 +1084,8 @@ class OdePlant(Plant):
         if integrator is not None:
             raise InputError(f"{self.name} is integrated by scipy ({self.solver['method']}); integrator "
                              f"applies to MuJoCo plants only")
-        integrate = _reference.integrate_batch if is_batch(x0, u) else _reference.integrate
-        return integrate(self, x0, t_final, u, dt, t0, source="scipy", coordinates=self.coordinates, **self.solver)
+        return _reference.integrate(self, x0, t_final, u, dt, t0, source="scipy", coordinates=self.coordinates,
+                                    **self.solver)
 
     def reference(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, model="book") -> Trajectory:
         """The closed form where one exists (``exact_step``), else the exact zero-order hold of a linear
@@ -1115,13 +1127,19 @@ class OdePlant(Plant):
         True
         """
         rhs = self.rhs(model)
-        batch = is_batch(x0, u)
         if self.has_closed_form and model == "book":
-            return (_reference.stepwise_batch if batch else _reference.stepwise)(self, x0, t_final, u, dt, t0)
+            return _reference.stepwise(self, x0, t_final, u, dt, t0)
         if self.linear and model == "book":
-            return (_reference.hold_batch if batch else _reference.hold)(self, x0, t_final, u, dt, t0)
-        return (_reference.integrate_batch if batch else _reference.integrate)(self, x0, t_final, u, dt, t0, rhs=rhs)
+            return _reference.hold(self, x0, t_final, u, dt, t0)
+        return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=rhs)
 
 
 def _rebuild(cls, preset, params):
     return cls(preset, **params)
+
+
+def _renamed(model: str, source: str) -> str:
+    """The model named by the deprecated keyword ``source``; both given (``model`` not its default) must agree."""
+    if model != "book" and model != source:
+        raise InputError(f"model={model!r} and source={source!r} name one choice twice; give model only")
+    return source

@@ -203,10 +203,35 @@ def test_linearize_book_and_mujoco_agree(mujoco_name):
     """MuJoCo's linearization against its exact equations (the book's, except for the governor)."""
     p = dynmodels.load(mujoco_name)
     x = check.spec(p).x0()
-    A, B = p.linearize(x, source="truth")
-    Am, Bm = p.linearize(x, source="mujoco")
+    A, B = p.linearize(x, None, "truth")  # positional: plants/cartpole.py's override names it source still
+    Am, Bm = p.linearize(x, None, "mujoco")
     np.testing.assert_allclose(Am, A, rtol=1e-6, atol=1e-6 * np.abs(A).max())
     np.testing.assert_allclose(Bm, B, rtol=1e-6, atol=1e-6 * np.abs(B).max())
+
+
+def test_one_keyword_names_the_model_and_the_old_one_still_works():
+    """``model=`` picks book, truth or mujoco in reference, rhs, linearize and ss alike; ``source=``, the
+    old name in linearize and ss, gives the same numbers with a DeprecationWarning pointing at the call."""
+    p = dynmodels.load("governor")
+    x = check.spec(p).x0()
+    for model in ("book", "truth", "mujoco"):
+        A, B = p.linearize(x, model=model)
+        with pytest.warns(DeprecationWarning, match=r"linearize\(source=\.\.\.\) is deprecated; use model=") as seen:
+            old = p.linearize(x, source=model)
+        assert seen[0].filename == __file__
+        np.testing.assert_array_equal(old[0], A)
+        np.testing.assert_array_equal(old[1], B)
+        with pytest.warns(DeprecationWarning, match=r"ss\(source=\.\.\.\) is deprecated; use model=") as seen:
+            sys = p.ss(x, source=model)
+        assert seen[0].filename == __file__
+        np.testing.assert_array_equal(sys.A, p.ss(x, model=model).A)
+    assert not np.array_equal(p.linearize(x, model="book")[0], p.linearize(x, model="truth")[0])
+    with pytest.raises(InputError, match=r"model must be 'book', 'truth' or 'mujoco', got 'exact'"):
+        p.linearize(x, model="exact")
+    with pytest.raises(InputError, match=r"name one choice twice"), pytest.warns(DeprecationWarning):
+        p.linearize(x, model="truth", source="mujoco")
+    with pytest.raises(InputError, match=r"is not a MuJoCo plant; use model='book'"):
+        dynmodels.load("logistic").linearize([1.0], model="mujoco")
 
 
 def test_statespace_objects():
