@@ -83,9 +83,56 @@ class Plant:
         return _rebuild, (type(self), self.preset, dict(self.params))
 
     def __repr__(self):
-        changed = {k: v for k, v in self.params.items()
-                   if v != next(p.default for p in self.parameters if p.name == k)}
-        return f"<{type(self).__name__} {self.name!r} preset={self.preset!r} {changed}>"
+        return f"<{type(self).__name__} {self.name!r} preset={self.preset!r} {self.changed_params()}>"
+
+    def default_params(self, preset: bool = False) -> dict[str, float]:
+        """The parameters' default values: the book's, or (``preset``) the book's with this plant's preset
+        applied.
+
+        Parameters
+        ----------
+        preset : bool, default False
+            Apply the plant's preset (if it has one) over the book's values.
+
+        Returns
+        -------
+        dict
+            {name: value}, every parameter, in the parameters' order.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("cartpole", "frictionless").default_params(preset=True)["mu_c"]
+        0.0
+        """
+        values = {p.name: p.default for p in self.parameters}
+        if preset and self.preset is not None:
+            values.update(self.presets[self.preset])
+        return values
+
+    def changed_params(self, preset: bool = False) -> dict[str, float]:
+        """The parameters whose values differ from the defaults (``default_params``): those a caller set,
+        as a plant's repr, a compile error and a figure's title name them.
+
+        Parameters
+        ----------
+        preset : bool, default False
+            Compare with the defaults with the preset applied (what was set beyond choosing the preset);
+            False: with the book's values (a preset's own changes count).
+
+        Returns
+        -------
+        dict
+            {name: value} of the changed parameters, in the parameters' order.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum", l=1.0).changed_params()
+        {'l': 1.0}
+        """
+        defaults = self.default_params(preset)
+        return {k: v for k, v in self.params.items() if v != defaults[k]}
 
     @property
     def dt(self) -> float:
@@ -680,20 +727,17 @@ class MujocoPlant(Plant):
     def _compile_error(self, err: ValueError) -> ParameterError:
         """MuJoCo's compile error in terms of the parameters: the changed ones whose default value alone
         makes the model compile are named (MuJoCo's own message names an MJCF element, not a parameter)."""
-        defaults = {p.name: p.default for p in self.parameters}
-        if self.preset is not None:
-            defaults.update(self.presets[self.preset])
+        defaults, changed = self.default_params(preset=True), self.changed_params(preset=True)
         culprits = []
-        for name, value in self.params.items():
-            if value != defaults[name]:
-                try:
-                    self._compile({**self.params, name: defaults[name]})
-                    culprits.append(name)
-                except ValueError:
-                    pass
+        for name in changed:
+            try:
+                self._compile({**self.params, name: defaults[name]})
+                culprits.append(name)
+            except ValueError:
+                pass
         docs = {p.name: f"{p.name} = {self.params[p.name]!r} {p.unit} ({p.doc})" for p in self.parameters}
         which = ("parameter " + ", ".join(docs[c] for c in culprits) if culprits else
-                 "these parameters: " + ", ".join(docs[n] for n, v in self.params.items() if v != defaults[n]))
+                 "these parameters: " + ", ".join(docs[n] for n in changed))
         first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         return ParameterError(f"{self.name}: MuJoCo cannot build the model with {which}: {first}")
 

@@ -234,6 +234,15 @@ def test_one_keyword_names_the_model_and_the_old_one_still_works():
         dynmodels.load("logistic").linearize([1.0], model="mujoco")
 
 
+def test_changed_params_against_the_book_or_the_preset():
+    p = dynmodels.load("cartpole", "frictionless", l=1.0)
+    assert p.default_params()["mu_c"] > 0 and p.default_params(preset=True)["mu_c"] == 0.0
+    assert p.changed_params() == {"l": 1.0, "mu_c": 0.0}  # the preset's own change counts
+    assert p.changed_params(preset=True) == {"l": 1.0}  # what was set beyond choosing the preset
+    assert dynmodels.load("pendulum").changed_params() == {}
+    assert repr(p) == f"<{type(p).__name__} 'cartpole' preset='frictionless' {p.changed_params()}>"
+
+
 def test_statespace_objects():
     qc = dynmodels.load("quarter_car")
     sys = qc.ss(np.zeros(4))
