@@ -570,16 +570,19 @@ def _dataset(cls, dims, values, runs, info, arrays, shape, preset, fixed, t_fina
 
 # --- files ----------------------------------------------------------------------------------------------
 
-def estimate_bytes(ds) -> float:
-    """At least how large ``dataset_to_file`` makes the file: its numbers, plus headers."""
+def netcdf_bytes(ds) -> float:
+    """At least how large ``dataset_to_file`` makes the file of the Dataset ``ds``: its numbers, plus headers."""
     return float(ds.nbytes) + 65536
+
+
+estimate_bytes = netcdf_bytes  # alias until integration (the old name)
 
 
 def dataset_to_file(ds, path, *, field: str = "path"):
     """Write the Dataset ``ds`` of a sweep as netCDF (``.nc``, netCDF-3 through xarray's scipy writer: no
     extra library) atomically: a temporary file beside ``path``, renamed when whole, removed on an error
     or Ctrl-C. The path is checked first (``check_output``). Read it back with ``xarray.load_dataset``."""
-    path = check_output(path, SUFFIXES, estimate_bytes(ds), field=field)
+    path = check_output(path, SUFFIXES, netcdf_bytes(ds), field=field)
     with atomic_path(path, field) as tmp:
         try:
             ds.to_netcdf(tmp, engine="scipy")

@@ -15,11 +15,33 @@ from .errors import DynmodelsError, InputError, OutputError
 from .files import atomic_path, check_output, reason, write_atomic
 
 
-def estimate_bytes(rows: float, columns: int) -> float:
+def table_bytes(rows: float, columns: int) -> float:
     """At least how many bytes a trajectory file of ``rows`` samples and ``columns`` numbers a row takes:
     8 a number (an NPZ's float64; a CSV's repr text is 3 to 25 bytes a number, 12 typically), plus the
-    header. A lower bound, so that the check before a run never refuses a file that would fit."""
+    header. A lower bound, so that the check before a run never refuses a file that would fit.
+
+    Parameters
+    ----------
+    rows : float
+        Samples (all runs' of a batch).
+    columns : int
+        Numbers a sample: t, the states, the inputs, the signals.
+
+    Returns
+    -------
+    float
+        Bytes.
+
+    Examples
+    --------
+    >>> from dynmodels.trajectory import table_bytes
+    >>> table_bytes(1001, 4)
+    36128.0
+    """
     return float(rows) * columns * 8 + 4096
+
+
+estimate_bytes = table_bytes  # alias until integration (dynmodels/cli.py imports it)
 
 
 @dataclass(frozen=True)
@@ -126,10 +148,24 @@ class Trajectory:
         """The CSV's column names, in order: ``t``, the states, the inputs, the signals."""
         return ("t",) + self.states + self.inputs + tuple(self.signals)
 
-    def estimate_bytes(self) -> float:
-        """At least how large ``save`` makes the file (``estimate_bytes``)."""
+    def file_bytes(self) -> float:
+        """At least how large ``save`` makes the file (``table_bytes`` of its samples and columns).
+
+        Returns
+        -------
+        float
+            Bytes.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").simulate(t_final=1.0).file_bytes()  # 101 samples of t, 2 states, 1 input
+        7328.0
+        """
         runs = self.batch or 1
-        return estimate_bytes(runs * len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
+        return table_bytes(runs * len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
+
+    estimate_bytes = file_bytes  # alias until integration (the old name)
 
     def save(self, path, *, field: str = "output file") -> Path:
         """Write the trajectory to ``path``, a ``.csv`` or ``.npz`` file, whole or not at all.
@@ -180,7 +216,7 @@ class Trajectory:
         if self.batch is not None and Path(os.fspath(path)).suffix.lower() == ".csv":
             raise OutputError(f"{field} {str(path)!r}: a batch of {self.batch} runs saves as .npz (a CSV holds "
                               f"one run: save traj[i] for run i)")
-        path = check_output(path, suffixes, self.estimate_bytes(), field=field)
+        path = check_output(path, suffixes, self.file_bytes(), field=field)
         suffix = path.suffix.lower()
         if suffix == ".npz":
             signals = {f"signal_{k}": v for k, v in self.signals.items()}

@@ -15,7 +15,7 @@ import pytest
 import dynmodels
 from dynmodels import InputError, Trajectory
 from dynmodels.files import write_atomic
-from dynmodels.trajectory import sidecar_path
+from dynmodels.trajectory import sidecar_path, table_bytes
 
 
 def _same(a, b) -> bool:
@@ -89,6 +89,15 @@ def test_repr_is_one_line():
                            "states (y_dot, theta, omega_z, Y), inputs (delta_f, delta_r), signals (X)>")
     assert repr(dynmodels.load("logistic").simulate(t_final=1)) == \
         "<Trajectory logistic (scipy): 101 samples, t 0..1 s, states (x)>"
+
+
+def test_a_files_size_is_estimated_before_it_is_written(tmp_path):
+    """``file_bytes`` is ``table_bytes`` of every run's samples and the columns (t, states, inputs,
+    signals): 8 bytes a number, an NPZ's float64 (a CSV's text of zeros is shorter)."""
+    batch = dynmodels.load("vehicle").simulate(x0=np.zeros((3, 4)), t_final=0.2)
+    assert batch.file_bytes() == table_bytes(3 * 101, 1 + 4 + 2 + 1)
+    run = batch[0]
+    assert run.save(tmp_path / "run.npz").stat().st_size >= run.file_bytes() - 4096
 
 
 def test_access_by_name():
