@@ -151,12 +151,43 @@ def _check_chunk(chunk, n_points: int, field: str = "chunk") -> int | None:
 
 # --- running points -------------------------------------------------------------------------------------
 
-def _run_points(plants, x0, t_final, u, dt, t0, integrator, threads=None) -> list:
-    """One Trajectory per plant (a batch one where x0 or u is a batch), each bit for bit
-    ``plant.simulate(...)``. The one place a sweep runs: MuJoCo plants of one class through
-    ``dynmodels.sim.simulate_many`` (one mujoco.rollout call over every (model, run) pair, on a pool of
-    ``threads``: a Ray task's share of its node), scipy plants as a loop of ``simulate``, a batch row by
-    row (a stacked scipy batch is not bit for bit its single runs), so that every run is the same single run."""
+def run_points(plants, x0, t_final, u, dt, t0, integrator, threads=None) -> list:
+    """The runs of a sweep's points: the one place a sweep runs (a test that a sweep checks everything
+    before it runs replaces it).
+
+    MuJoCo plants of one class run through ``dynmodels.sim.simulate_many`` (one mujoco.rollout call over
+    every (model, run) pair, on a pool of ``threads``: a Ray task's share of its node), scipy plants as a
+    loop of ``simulate``, a batch row by row (a stacked scipy batch is not bit for bit its single runs), so
+    that every run is the same single run.
+
+    Parameters
+    ----------
+    plants : list of Plant
+        The points' plants, of one class.
+    x0, t_final, u, dt, t0, integrator
+        Those of ``Plant.simulate``, the same for every plant.
+    threads : int, optional
+        The pool's threads (MuJoCo plants); None: ``sim.cores()``.
+
+    Returns
+    -------
+    list of Trajectory
+        One a plant (batched where x0 or u is a batch), each bit for bit ``plant.simulate(...)``.
+
+    Raises
+    ------
+    SimulationError
+        A run failed; ``run`` and ``plant_index`` name it (``sim.run_error``).
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import sweeps
+    >>> runs = sweeps.run_points([dynmodels.load("pendulum", l=l) for l in (0.5, 1.0)], None, 0.1, None, None,
+    ...                          0.0, None)
+    >>> [r.x.shape for r in runs]
+    [(11, 2), (11, 2)]
+    """
     if plants and isinstance(plants[0], MujocoPlant):
         return sim.simulate_many(plants, x0, t_final, u, dt, t0=t0, integrator=integrator, threads=threads)
     if not is_batch(x0, u):
@@ -186,7 +217,7 @@ def _at_point(err: SimulationError, point) -> SimulationError:
 
 
 def _run_chunk(job: dict, points: list[dict[str, float]]) -> dict:
-    """Build the plants of ``points``, run them (``_run_points``) and return their numbers stacked:
+    """Build the plants of ``points``, run them (``run_points``) and return their numbers stacked:
     ``x`` (k, [B], T, n), ``u`` (k, [B], T-1, m), ``signals`` {name: (k, [B], T)}, ``t``, ``meta``.
     Module level so that a Ray worker runs exactly this; errors name the point."""
     cls = plant_class(job["name"])
@@ -201,7 +232,7 @@ def _run_chunk(job: dict, points: list[dict[str, float]]) -> dict:
         for point, p in zip(points, plants):
             _check_step(p, point, job["step"])
     try:
-        trajs = _run_points(plants, job["x0"], job["t_final"], job["u"], job["dt"], job["t0"], job["integrator"],
+        trajs = run_points(plants, job["x0"], job["t_final"], job["u"], job["dt"], job["t0"], job["integrator"],
                             job["threads"])
     except SimulationError as err:
         index = getattr(err, "plant_index", None)  # simulate_many names the plant of a list of several
@@ -212,7 +243,7 @@ def _run_chunk(job: dict, points: list[dict[str, float]]) -> dict:
         # which point failed: rerun them one by one (cheap next to a failed sweep) to name it
         for point, p in zip(points, plants):
             try:
-                _run_points([p], job["x0"], job["t_final"], job["u"], job["dt"], job["t0"], job["integrator"])
+                run_points([p], job["x0"], job["t_final"], job["u"], job["dt"], job["t0"], job["integrator"])
             except SimulationError as one:
                 raise _at_point(one, point) from None
         raise SimulationError(f"grid points {'; '.join(map(point_text, points))}: {err}", err.time,
@@ -242,9 +273,20 @@ def _reraise(record) -> None:
     raise cls(message)
 
 
-def _ray():
-    """The ray module, or a DynmodelsError saying how to install it (Ray is the optional extra
-    ``dynmodels[ray]``, never needed by the rest of dynmodels)."""
+def ray_module():
+    """The ray module, imported where ``engine="ray"`` asks for it.
+
+    Returns
+    -------
+    module
+        ``ray``.
+
+    Raises
+    ------
+    DynmodelsError
+        Ray is not installed: the message says how (Ray is the optional extra ``dynmodels[ray]``, never
+        needed by the rest of dynmodels).
+    """
     try:
         import ray
     except ImportError:
@@ -450,7 +492,7 @@ def _check_engine(engine, ray_address):
     """The ray module for ``engine="ray"`` (None for "local"), after checking the engine and the address."""
     if engine not in ENGINES:
         raise InputError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
-    ray = _ray() if engine == "ray" else None
+    ray = ray_module() if engine == "ray" else None
     if ray_address is not None and (engine != "ray" or not isinstance(ray_address, str)):
         raise InputError(f"ray_address must be a Ray address (a str: 'auto', 'ray://HOST:10001') with "
                          f"engine='ray', got {ray_address!r} with engine={engine!r}")

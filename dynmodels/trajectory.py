@@ -230,7 +230,7 @@ class Trajectory:
         try:
             with atomic_path(path, field) as tmp_csv:
                 with open(tmp_csv, "wb") as fh:
-                    self._write_csv(fh)
+                    self.write_csv(fh)
                 write_atomic(sidecar, lambda fh: fh.write(text), f"{field} {str(path)!r}'s metadata file")
                 placed = True
         except BaseException:
@@ -240,9 +240,26 @@ class Trajectory:
             raise
         return path
 
-    def _write_csv(self, fh, rows_per_chunk: int = 4096) -> None:
-        """The CSV table, streamed in chunks of rows (a long run's text is never all in memory at once);
-        floats by repr (exact), a NaN (the last row's inputs) as an empty field."""
+    def write_csv(self, fh, rows_per_chunk: int = 4096) -> None:
+        """Write the CSV table of a single run (``save``'s CSV without its sidecar) to the open binary file
+        ``fh``, streamed in chunks of rows (a long run's text is never all in memory at once): a header row
+        of ``columns()``, then floats by repr (exact), a NaN (the last row's inputs) as an empty field.
+
+        Parameters
+        ----------
+        fh : binary file
+            Open for writing.
+        rows_per_chunk : int, default 4096
+            Rows formatted at a time.
+
+        Examples
+        --------
+        >>> import io, dynmodels
+        >>> buffer = io.BytesIO()
+        >>> dynmodels.load("pendulum").simulate(t_final=0.01).write_csv(buffer)
+        >>> buffer.getvalue().decode().splitlines()[0]
+        't,theta,theta_dot,u'
+        """
         u = np.vstack([self.u, np.full((1, len(self.inputs)), np.nan)])
         table = np.column_stack([self.t, self.x, u, *self.signals.values()])
         fh.write((",".join(self.columns()) + "\n").encode())

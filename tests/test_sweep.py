@@ -195,7 +195,7 @@ def test_cli_errors(tmp_path, capsys, argv, message):
 
 
 def test_cli_refuses_a_bad_out_path_before_any_work(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sweeps, "_run_points", _no_run)
+    monkeypatch.setattr(sweeps, "run_points", _no_run)
     assert cli.main(["sweep", "pendulum", "--grid", "l=1,2", "--out", str(tmp_path / "s.csv")]) == 2
     assert "error: --out " in (err := capsys.readouterr().err) and "must end in .nc" in err
     assert cli.main(["sweep", "pendulum", "--grid", "l=1,2", "--out", str(tmp_path / "no" / "s.nc")]) == 2
@@ -240,14 +240,14 @@ def _no_run(*args, **kwargs):
     (dict(grid={"l": [1.0]}, out="/nonexistent/s.nc"), dynmodels.OutputError, "does not exist"),
 ])
 def test_bad_inputs_are_refused_before_any_run(monkeypatch, kwargs, error, message):
-    monkeypatch.setattr(sweeps, "_run_points", _no_run)
+    monkeypatch.setattr(sweeps, "run_points", _no_run)
     with pytest.raises(error) as err:
         sweep("pendulum", **kwargs)
     assert message in str(err.value)
 
 
 def test_other_bad_inputs(monkeypatch):
-    monkeypatch.setattr(sweeps, "_run_points", _no_run)
+    monkeypatch.setattr(sweeps, "run_points", _no_run)
     with pytest.raises(UnknownPlantError, match="did you mean 'pendulum'"):
         sweep("pendulm", {"l": [1.0]})
     with pytest.raises(InputError, match="two_tank is integrated by scipy; integrator applies to MuJoCo"):
@@ -258,7 +258,7 @@ def test_a_step_that_differs_between_points_needs_dt(monkeypatch, tmp_path):
     # no plant's parameters change its step: pretend first_order's did
     cls = dynmodels.plants.plant_class("first_order")
     monkeypatch.setattr(cls, "dt", property(lambda self: 0.01 if self.params["a"] < 0 else 0.02), raising=False)
-    monkeypatch.setattr(sweeps, "_run_points", _no_run)
+    monkeypatch.setattr(sweeps, "run_points", _no_run)
     with pytest.raises(InputError, match=r"dt: grid point a=1\.0 has the default step 0\.02 s, the first point "
                                          r"0\.01 s; pass dt"):
         sweep("first_order", {"a": [-1.0, -0.5, 1.0]}, t_final=1.0)

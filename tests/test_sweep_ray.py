@@ -90,8 +90,8 @@ def test_without_ray_init_the_sweep_calls_it(monkeypatch, address):
             calls.append(address)
             raise Stop
 
-    monkeypatch.setattr(sweeps, "_ray", lambda: FakeRay)
-    monkeypatch.setattr(sweeps, "_run_points", lambda *a, **k: pytest.fail("ran before ray.init"))
+    monkeypatch.setattr(sweeps, "ray_module", lambda: FakeRay)
+    monkeypatch.setattr(sweeps, "run_points", lambda *a, **k: pytest.fail("ran before ray.init"))
     with pytest.raises(Stop):
         sweep("pendulum", {"l": [1.0]}, t_final=0.05, engine="ray", ray_address=address)
     assert calls == [address]

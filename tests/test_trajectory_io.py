@@ -143,7 +143,7 @@ def test_a_csv_that_fails_midway_leaves_the_old_pair_whole(tmp_path, monkeypatch
         fh.write(b"t,theta\n0.0,")
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(Trajectory, "_write_csv", half)
+    monkeypatch.setattr(Trajectory, "write_csv", half)
     with pytest.raises(dynmodels.OutputError, match=r"'.*run\.csv' could not be written: No space left"):
         new.save(tmp_path / "run.csv")
     assert _pair(tmp_path) == before  # the old CSV and its old sidecar, and no temporary
