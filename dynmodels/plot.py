@@ -70,11 +70,6 @@ def _time_label(plant: Plant) -> str:
     return "t (s)" if isinstance(plant, MujocoPlant) else "t"
 
 
-def _changed(plant: Plant) -> dict:
-    defaults = {p.name: p.default for p in plant.parameters}
-    return {k: v for k, v in plant.params.items() if v != defaults.get(k)}
-
-
 def _eq(plant: Plant) -> str:
     """The plant's equations as a phrase: "eq. (1.38)", or as they are ("Ex. 1.5 (Table 1.4)")."""
     e = plant.equations
@@ -84,7 +79,7 @@ def _eq(plant: Plant) -> str:
 def _title(plant: Plant) -> str:
     head = f"{plant.name}, {plant.title}: Zak, {plant.section}, {_eq(plant)}"
     extra = [f"preset {plant.preset}"] if plant.preset else []
-    extra += [f"{k} = {v:g}" for k, v in _changed(plant).items()]
+    extra += [f"{k} = {v:g}" for k, v in plant.changed_params().items()]
     return head + (f"\n{', '.join(extra)}" if extra else "")
 
 

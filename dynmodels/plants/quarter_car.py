@@ -170,9 +170,8 @@ class QuarterCar(MujocoPlant):
         bottom.set_ylabel("|y MuJoCo - y book| (m/s)")
         bottom.set_xlabel("t (s)")
         bottom.grid(True, alpha=0.3)
-        base = {p.name: p.default for p in self.parameters} | self.presets.get(self.preset, {})
         what = ([f"preset {self.preset}"] if self.preset else []) + [
-            f"{k} = {v:g}" for k, v in self.params.items() if v != base[k]]
+            f"{k} = {v:g}" for k, v in self.changed_params(preset=True).items()]
         extra = f" ({', '.join(what)})" if what else ""
         fig.suptitle("Zak, Exercise 1.5: quarter-car sprung-mass velocity, F_a = 0, d(t) = 0.5 sin(6 t), "
                      f"Table 1.4{extra}", fontsize="medium")
