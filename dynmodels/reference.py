@@ -50,6 +50,7 @@ than about 5000 time units) may raise ``MAX_EVALUATIONS``.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -657,8 +658,13 @@ ZOH = "zero-order hold (expm)"  # meta["integrator"] of a linear plant's referen
 ZOH_CACHE = 1024  # step lengths kept per plant (a run's grid has ~15 distinct ones: t0 + k dt rounds)
 
 
+# per plant instance: its (A, B, c) and (Ad, Bd, cd) per step length; kept here, not on the plant, and
+# dropped with the plant
+_HOLD_CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def _hold_cache(plant) -> dict:
-    return vars(plant).setdefault("_zero_order_hold", {"steps": {}})
+    return _HOLD_CACHES.setdefault(plant, {"steps": {}})
 
 
 def affine(plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
