@@ -62,8 +62,6 @@ class Plant:
     outputs: ClassVar[tuple[str, ...] | None] = None  # the book's output states, where it names some
     figures: ClassVar[dict[str, str]] = {}  # the book's figures this plant draws (``figure``): name -> what
     t_final: ClassVar[float] = 10.0
-    # a video's simulated seconds per second (0.1: slow motion x1/10), for renders and animated plots alike
-    video_speed: ClassVar[float] = 1.0
     default_dt: ClassVar[float] = 0.01  # an OdePlant's default step (a MuJoCo plant's is its MJCF timestep)
     # |x| beyond it in a scipy run raises SimulationError (dynmodels.reference): products of states
     # (the populations' x_i x_j) overflow float64 near 1e154.
@@ -559,6 +557,10 @@ class Plant:
         u = np.zeros(len(self.inputs)) if u is None else state_vector(u, self.inputs, "u", kind="inputs")
         return x, u
 
+    def check_linearizable(self, x: np.ndarray, u: np.ndarray) -> None:
+        """Raise InputError where f has no derivative at (x, u) (the cart-pole's Coulomb friction at rest);
+        ``linearize`` and ``ss`` call it. Default: f is smooth everywhere."""
+
     def linearize(self, x, u=None, model: str = "book", *, source: str | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
         """(A, B) of x_dot = f(x, u) at the operating point (x, u), by central differences (error about
@@ -587,8 +589,9 @@ class Plant:
         Raises
         ------
         InputError
-            A bad x or u, an input for a plant without inputs, an unknown model, "mujoco" for a plant
-            that is not MuJoCo's, or ``model`` and ``source`` both given and different.
+            A bad x or u, an input for a plant without inputs, a point where f has no derivative
+            (``check_linearizable``), an unknown model, "mujoco" for a plant that is not MuJoCo's, or
+            ``model`` and ``source`` both given and different.
 
         Examples
         --------
@@ -602,6 +605,7 @@ class Plant:
             warnings.warn("linearize(source=...) is deprecated; use model=", DeprecationWarning, stacklevel=2)
             model = _renamed(model, source)
         x, u = self._operating_point(x, u)
+        self.check_linearizable(x, u)
         rhs = {"book": lambda xx, uu: self.f(0.0, xx, uu), "truth": lambda xx, uu: self.f_truth(0.0, xx, uu),
                "mujoco": self._mujoco_rhs}.get(model)
         if rhs is None:
@@ -839,78 +843,6 @@ class MujocoPlant(Plant):
         """The book's x_dot of MuJoCo's state and its derivatives; for a linear map (the default) it is
         from_mujoco(qvel, qacc, act_dot). A plant with a nonlinear map (the vehicle) overrides it."""
         return self.from_mujoco(qvel, qacc, act_dot)
-
-    link_radius: ClassVar[float] = 0.03  # the radius of a drawn spring's coil, metres
-    # the camera a video uses when none is asked for (None: the model's first): one that keeps the moving
-    # parts in the frame (the cart-pole's tracking camera)
-    video_camera: ClassVar[str | None] = None
-    def video_notes(self) -> list[str]:
-        """Lines the video's overlay adds: what its drawing exaggerates or invents (the machine tool's
-        twist drawn 100x, the quarter car's drawing speed), so a viewer is told. Default: none."""
-        return []
-
-    def links(self, model, data) -> list:
-        """What a video draws at this instant besides the model's geoms (``dynmodels.render``), read from
-        ``data`` (bodies, sites, ``data.ctrl``: the input held over the step): a list of (kind, p1, p2)
-        between the world points p1 and p2, kind one of
-          "spring": a coil that stretches and compresses; "damper": a cylinder at p1 and its rod to p2;
-          "arrow": an input where it acts, from p1 (its point) to p2 (its direction and size);
-          ("rod", radius, rgba): a plain capsule (a shaft, a mark; the tuple is the kind).
-        Drawing only: the physics is the MJCF's. Default: none."""
-        return []
-
-    @staticmethod
-    def input_arrow(point, direction, value: float, full: float, length: float) -> tuple:
-        """An "arrow" link for an input ``value`` acting at ``point`` along the unit ``direction``:
-        ``length`` metres long at the input's full scale ``full`` (its check box), proportional below
-        it, reversed for a negative value."""
-        point, direction = np.asarray(point, float), np.asarray(direction, float)
-        return ("arrow", point, point + direction * (length * float(value) / float(full)))
-
-    @staticmethod
-    def coil(p1, p2, radius: float, wire: float, rgba, turns: int = 8, per_turn: int = 10,
-             lead: float = 0.08) -> list:
-        """A helical spring from ``p1`` to ``p2`` as ("rod", wire, rgba) links, one unbroken wire: straight
-        lead-ins over ``lead`` of the length at both ends (a real spring's hooks), then ``turns`` turns of
-        ``radius``, each ``per_turn`` rods; its ends are p1 and p2 exactly, so it stretches with them."""
-        p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
-        axis = p2 - p1
-        length = float(np.linalg.norm(axis))
-        if length < 1e-9:
-            return []
-        e = axis / length
-        n1 = np.cross(e, [0.0, 0.0, 1.0] if abs(e[2]) < 0.9 else [1.0, 0.0, 0.0])
-        n1 /= np.linalg.norm(n1)
-        n2 = np.cross(e, n1)
-        s = np.linspace(0.0, 1.0, turns * per_turn + 1)
-        phase = 2 * np.pi * turns * s
-        points = p1 + np.outer((lead + (1 - 2 * lead) * s) * length, e) + radius * (
-            np.outer(np.cos(phase), n1) + np.outer(np.sin(phase), n2))
-        points = np.vstack([p1, points, p2])
-        kind = ("rod", wire, tuple(rgba))
-        return [(kind, a, b) for a, b in zip(points[:-1], points[1:])]
-
-    def ghost_state(self, x, data, free) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(qpos, qvel, act) at which a video draws the ghost of the book state ``x`` over MuJoCo's run
-        ``data``: ``to_mujoco(x)``, with the positions the book state does not set (``free``, a bool mask
-        from ``dynmodels.render.free_coordinates``) taken from the run, so the ghost travels with it. A
-        plant whose book state is relative to something the run moves (the quarter car's road) adds it."""
-        qpos, qvel, act = self.to_mujoco(x)
-        return np.where(free, data.qpos, qpos), qvel, act
-
-    def trace(self, model, data):
-        """A world point (3,) the video records at every frame and draws as a line through the recorded
-        points (the vehicle's driven path), or None (the default: no trace). Each recorded point moves by
-        ``trace_drift`` (m/s) times its age: the road going by under the quarter car."""
-        return None
-
-    trace_drift: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.0)
-    trace_radius: ClassVar[float] = 0.02  # metres
-    trace_rgba: ClassVar[tuple[float, float, float, float]] = (0.95, 0.55, 0.1, 1.0)
-
-    def decorate(self, model, data) -> None:
-        """Per-frame changes to a render's copy of the model (colours showing a state: the stepper's
-        poles by their currents); dynmodels.render calls it before each frame. Default: none."""
 
     def signals(self, qpos, qvel, act) -> dict:
         """Named MuJoCo quantities (..., ) recorded beside the book state (the vehicle's path X, Y)."""

@@ -768,7 +768,3 @@ def hold(plant, x0, t_final, u, dt, t0) -> Trajectory:
     x, u_held = _hold_runs(plant, X0, t, U=held.array, at=held.at, batch=batch)
     x = _check_runs(plant, t, x, u_held, batch)  # the plant's own bounds
     return _result(plant, t, x, u_held, "closed form", _closed_meta(plant, dt, ZOH, len(X0), batch), batch)
-
-
-# A single run is a batch of one: the batch functions are the single ones.
-integrate_batch, hold_batch, stepwise_batch = integrate, hold, stepwise

@@ -617,8 +617,6 @@ def netcdf_bytes(ds) -> float:
     return float(ds.nbytes) + 65536
 
 
-estimate_bytes = netcdf_bytes  # alias until integration (the old name)
-
 
 def dataset_to_file(ds, path, *, field: str = "path"):
     """Write the Dataset ``ds`` of a sweep as netCDF (``.nc``, netCDF-3 through xarray's scipy writer: no
@@ -631,4 +629,3 @@ def dataset_to_file(ds, path, *, field: str = "path"):
         except (TypeError, ValueError) as err:  # an attribute or dtype netCDF-3 cannot hold
             raise OutputError(f"{field} {str(path)!r}: the Dataset cannot be written as netCDF: {err}") from None
     return path
-

@@ -165,8 +165,6 @@ class Trajectory:
         runs = self.batch or 1
         return table_bytes(runs * len(self.t), 1 + len(self.states) + len(self.inputs) + len(self.signals))
 
-    estimate_bytes = file_bytes  # alias until integration (the old name)
-
     def save(self, path, *, field: str = "output file") -> Path:
         """Write the trajectory to ``path``, a ``.csv`` or ``.npz`` file, whole or not at all.
 

@@ -203,8 +203,8 @@ def test_linearize_book_and_mujoco_agree(mujoco_name):
     """MuJoCo's linearization against its exact equations (the book's, except for the governor)."""
     p = dynmodels.load(mujoco_name)
     x = check.spec(p).x0()
-    A, B = p.linearize(x, None, "truth")  # positional: plants/cartpole.py's override names it source still
-    Am, Bm = p.linearize(x, None, "mujoco")
+    A, B = p.linearize(x, None, model="truth")
+    Am, Bm = p.linearize(x, None, model="mujoco")
     np.testing.assert_allclose(Am, A, rtol=1e-6, atol=1e-6 * np.abs(A).max())
     np.testing.assert_allclose(Bm, B, rtol=1e-6, atol=1e-6 * np.abs(B).max())
 

@@ -11,7 +11,7 @@ import numpy as np
 from conftest import MUJOCO
 
 import dynmodels
-from dynmodels import plugins, sim
+from dynmodels import drawspec, plugins, sim
 
 # Plugin configurations are text ("10" in the file, "10.0" once a plant writes repr(R)): compared as the
 # numbers they hold, not byte for byte.
@@ -238,18 +238,18 @@ def test_colours_are_materials(mujoco_name):
 
 
 def test_decorated_colours_show(mujoco_name):
-    """What a plant's ``decorate`` writes into model.geom_rgba is what the scene draws, at rest and with a
+    """What a plant's draw spec's ``decorate`` writes into model.geom_rgba is what the scene draws, at rest and with a
     state (the stepper's poles, red and blue by their currents, grey at none): a geom it colours has no
     material, which would take over at MuJoCo's default rgba (the poles' zero-current grey)."""
     p = dynmodels.load(mujoco_name)
-    m = p.model
+    m, drawing = p.model, drawspec.spec(p)
     touched = set()
     for level in (0.5, 0.0):
         d = mujoco.MjData(m)
         d.qvel[:], d.act[:] = level, level
         mujoco.mj_forward(m, d)
         decorated = copy.copy(m)
-        p.decorate(decorated, d)
+        drawing.decorate(decorated, d)
         touched |= set(np.flatnonzero((decorated.geom_rgba != m.geom_rgba).any(axis=1)))
         scene = mujoco.MjvScene(decorated, maxgeom=1000)
         mujoco.mjv_updateScene(decorated, d, mujoco.MjvOption(), mujoco.MjvPerturb(), mujoco.MjvCamera(),
@@ -257,7 +257,7 @@ def test_decorated_colours_show(mujoco_name):
         drawn = {g.objid: g.rgba for g in scene.geoms[:scene.ngeom] if g.objtype == mujoco.mjtObj.mjOBJ_GEOM}
         for g in touched:
             np.testing.assert_array_equal(drawn[g], decorated.geom_rgba[g], err_msg=m.geom(g).name)
-    if type(p).decorate is not dynmodels.MujocoPlant.decorate:
+    if type(drawing).decorate is not drawspec.DrawSpec.decorate:
         assert touched, f"{mujoco_name}: decorate changes no colour at these states: test it at others"
 
 

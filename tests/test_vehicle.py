@@ -21,8 +21,8 @@ def test_table_1_1_is_the_default(car):
 def test_linearization_of_the_truth_is_the_books_model(car):
     """At straight running, f_truth's Jacobian is (1.54)'s matrices: the design model is its small-angle part."""
     A, B = car.linearize(np.zeros(4))
-    At, Bt = car.linearize(np.zeros(4), source="truth")
-    Am, Bm = car.linearize(np.zeros(4), source="mujoco")
+    At, Bt = car.linearize(np.zeros(4), model="truth")
+    Am, Bm = car.linearize(np.zeros(4), model="mujoco")
     for M in (At, Am):
         np.testing.assert_allclose(M, A, rtol=1e-6, atol=1e-6)
     for M in (Bt, Bm):

@@ -140,12 +140,11 @@ class CartPole(MujocoPlant):
         return (0.5 * (M + m) * v**2 + m * l * np.cos(th) * v * w + 0.5 * (4 / 3) * m * l**2 * w**2
                 + m * g * l * np.cos(th))
 
-    def linearize(self, x, u=None, source="book"):
-        if self.params["mu_c"] > 0 and abs(float(np.asarray(x, dtype=float)[3])) < 1e-5:
+    def check_linearizable(self, x, u) -> None:
+        if self.params["mu_c"] > 0 and abs(float(x[3])) < 1e-5:
             raise InputError("cartpole: the Coulomb friction mu_c sign(x_dot) has no derivative at x_dot = 0; "
                              "linearize the 'frictionless' preset (friction as a disturbance) or at a sliding "
                              "state")
-        return super().linearize(x, u, source)
 
 
 class CartPoleDrawSpec(DrawSpec):

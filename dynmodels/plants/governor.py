@@ -348,7 +348,7 @@ def _stability_check(plant):
     x_eq = plant.equilibrium()
     margin = p["b"] * p["I"] / p["m"] - 2 * p["tau"] / x_eq[2]
     A_book, _ = plant.linearize(x_eq)
-    A_mj, _ = plant.linearize(x_eq, source="mujoco")
+    A_mj, _ = plant.linearize(x_eq, model="mujoco")
     re_book, re_mj = np.linalg.eigvals(A_book).real.max(), np.linalg.eigvals(A_mj).real.max()
     stable = margin > 0
     run = plant.simulate(x0=x_eq + [0.1 if stable else 0.01, 0, 0], t_final=600.0)
