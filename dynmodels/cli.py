@@ -21,7 +21,7 @@ from . import check, docs, limits
 from .errors import DynmodelsError, InputError
 from .files import check_output
 from .plants import load, names, plant_class
-from .trajectory import estimate_bytes
+from .trajectory import table_bytes
 from .version import __version__
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT  # 130, as a shell reports a command stopped by Ctrl-C
@@ -145,7 +145,7 @@ def cmd_simulate(args) -> int:
     dt = plant.dt if args.dt is None else args.dt
     limits.check_size("samples", t_final / dt, 8, "shorten --t-final or raise --dt")
     columns = 1 + len(plant.states) + len(plant.inputs)
-    check_output(args.out, (".csv", ".npz"), estimate_bytes(t_final / dt + 1, columns), field="--out")
+    check_output(args.out, (".csv", ".npz"), table_bytes(t_final / dt + 1, columns), field="--out")
     kwargs = dict(x0=_floats(args.x0, "--x0") if args.x0 else None, t_final=t_final,
                   u=_floats(args.u, "--u") if args.u else None, dt=None if args.dt is None else float(args.dt))
     traj = plant.reference(**kwargs) if args.reference else plant.simulate(**kwargs)

@@ -2,9 +2,11 @@
 ``dynmodels info NAME`` (``text``) and as the reference page docs/plants.md (``markdown``).
 
 Every fact comes from the plant class, its compiled default model (cameras, integrator, step) and the
-dm_control suite's registration (tasks), so the docs cannot go stale: ``make docs`` rewrites
-docs/plants.md (``python -m dynmodels.docs docs/plants.md``) and tests/test_docs.py fails when the
-committed page differs from what the registry generates now.
+dm_control suite's registration (tasks), so the docs cannot go stale: ``make generated`` (which ``make
+test`` and ``make docs`` run first) rewrites docs/plants.md (``python -m dynmodels.docs docs/plants.md``)
+and docs/conventions.md's table, and tests/test_docs.py fails, naming the command, when a committed page
+differs from what the registry generates now. A MuJoCo plant without a dm_control domain is listed with
+its reason (``dynmodels.suite.without_domain``).
 """
 
 from __future__ import annotations
