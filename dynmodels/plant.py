@@ -67,7 +67,7 @@ class Plant:
     # (the populations' x_i x_j) overflow float64 near 1e154.
     state_limit: ClassVar[float] = 1e150
     # The book's f is affine in (x, u) and independent of t (x_dot = A x + B u + c): its reference is the
-    # exact zero-order hold (dynmodels.reference.hold), not an integration. tests/test_reference_batch.py
+    # exact zero-order hold (dynmodels.reference.hold), not an integration. tests/test_reference.py
     # checks the flag against f for every plant, both ways.
     linear: ClassVar[bool] = False
 

@@ -36,7 +36,7 @@ guards only observe: a run that passes them gives bit for bit the numbers it gav
   ``STALL_EVALUATIONS`` times in a row without getting past the latest time it reached (a collapsed
   step size: LSODA, fed a finite but enormous f, loops at one time forever).
 
-The budgets, measured over `tests/test_nonmechanical.py` and `tests/test_crosscheck.py` (every
+The budgets, measured over `tests/test_ode_plants.py`, `tests/plants/` and `tests/test_crosscheck.py` (every
 cross-check run, 72000 solve_ivp calls): the most evaluations of one call was 4295 (the stepper, DOP853),
 the longest stall 118 (the stepper); extreme but legitimate runs use more: 18953 and a stall of 11 for
 the logistic from x0 = 1e149 (LSODA through a transient over 150 decades of time), 79309 for

@@ -37,7 +37,7 @@ along z. State map: dof_order (1, 0) (MuJoCo's dof 0 is the cart, 1 the stick), 
 x = (qpos[1], qvel[1], qpos[0], qvel[0]).
 
 Coulomb friction in MuJoCo is the slide joint's ``frictionloss`` = mu_c, a soft constraint: while the cart
-slides its force is exactly mu_c (tests/test_cartpole.py asserts that the constraint is saturated in every
+slides its force is exactly mu_c (tests/plants/test_cartpole.py asserts that the constraint is saturated in every
 sliding sample of the derivative check), and at rest it sticks like a stiff damper with the time constant
 ``solreffriction[0]`` = 2 ms, the shortest that is stable at the 1 ms step (MuJoCo needs >= 2 dt), and
 impedance 0.99 (regularisation R ~ 1% of the inverse inertia). The transition therefore smears over a few

@@ -1,58 +1,16 @@
-"""The plants that are not rigid bodies: the population models of Section 1.7.5 and the two tanks of
-Exercise 1.4 (scipy plants, OdePlant): their cross-check, closed forms, positivity, invariants and
+"""The population models of Section 1.7.5 (scipy plants): closed forms, positivity, invariants and
 equilibria, and their errors."""
 
 import math
 
-import control
 import numpy as np
 import pytest
-from conftest import cross_check
 
 import dynmodels
 from dynmodels import InputError, ParameterError, check
 
 POPULATIONS = ("exponential", "logistic", "competing_species", "lotka_volterra")
 PLANTS = POPULATIONS + ("two_tank",)
-
-
-def test_the_plants_are_registered_scipy_plants_with_the_public_names():
-    expected = {"exponential": ("r",), "logistic": ("r", "K"),
-                "competing_species": ("r1", "r2", "c1", "c2", "a1", "a2"),
-                "lotka_volterra": ("r1", "r2", "d", "e"), "two_tank": ("D1", "D2", "R1", "R2")}
-    for name, params in expected.items():
-        p = dynmodels.load(name)
-        assert name in dynmodels.names() and not isinstance(p, dynmodels.MujocoPlant)
-        assert tuple(p.params) == params
-        assert p.inputs == (("q_i",) if name == "two_tank" else ())
-    assert dict(dynmodels.load("two_tank").params) == {"D1": 2.0, "D2": 3.0, "R1": 10.0, "R2": 20.0}
-
-
-@pytest.mark.parametrize("plant", PLANTS)
-def test_cross_check_passes(plant):
-    results = cross_check(plant)
-    assert "trajectory" in results and len(results) >= 2, f"{plant}: {sorted(results)}"
-    for r in results.values():
-        assert r.passed, f"{plant} {r.check}: {r.error:.3e} (tol {r.tolerance:g}) {r.detail}"
-    assert results["trajectory"].tolerance <= 1e-6
-
-
-@pytest.mark.parametrize("plant, points", [
-    ("exponential", [([0.5], []), ([3.0], []), ([30.0], [])]),
-    ("logistic", [([1.0], []), ([20.125], []), ([80.5], []), ([150.0], [])]),
-    ("two_tank", [([0.0, 0.0], [0.1]), ([3.0, 2.0], [0.1]), ([1.0, 4.0], [0.0]), ([2.0, 0.5], [0.3])]),
-])
-def test_closed_form_is_a_solution_of_f(plant, points):
-    """d/dh exact_step(x, u, h) at h = 0, by central differences, is the book's f(x, u)."""
-    p = dynmodels.load(plant)
-    h = 1e-2 if plant == "two_tank" else 1e-4  # well inside the fastest time constant (21 s, 1.4 yr)
-    for x, u in points:
-        x, u = np.array(x), np.array(u)
-        slope = (p.exact_step(x, u, h) - p.exact_step(x, u, -h)) / (2 * h)
-        f = p.f(0.0, x, u)
-        atol = max(1e-7 * np.abs(f).max(), 1e-12)  # relative to the point's largest rate (0 at rest)
-        np.testing.assert_allclose(slope, f, rtol=1e-7, atol=atol, err_msg=f"{plant} at x={x}, u={u}")
-        np.testing.assert_array_equal(p.exact_step(x, u, 0.0), x)
 
 
 def test_logistic_halibut_example():
@@ -152,60 +110,7 @@ def test_competing_species_reach_the_coexistence_equilibrium():
     # Boyce & DiPrima's other example (strong competition, c1 c2 < a1 a2): no coexistence
     strong = dynmodels.load("competing_species", r2=0.5, c2=0.25, a2=0.75)
     assert strong.coexistence() is None
-    assert "coexistence" not in {r.check for r in check_results(strong)}  # no point, so no such check
-
-
-def check_results(plant):
-    return dynmodels.check.cross_check(plant)
-
-
-def test_two_tank_steady_state():
-    p = dynmodels.load("two_tank")
-    R1, R2, q = p.params["R1"], p.params["R2"], 0.1
-    target = np.array([(R1 + R2) * q, R2 * q])
-    np.testing.assert_allclose(p.steady_state(q), target, rtol=1e-15)
-    A, B = p.matrices()
-    np.testing.assert_allclose(A @ target + B @ [q], 0.0, atol=1e-15)
-    for exact, differenced in zip((A, B), p.linearize(target, [q])):
-        np.testing.assert_allclose(differenced, exact, rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(p.f(0.0, target, np.array([q])), 0.0, atol=1e-16)
-    np.testing.assert_allclose(p.exact_step(np.zeros(2), np.array([q]), 1e5), target, rtol=1e-12)
-    run = p.simulate(x0=[0.0, 0.0], t_final=9000.0, dt=5.0, u=[q])
-    np.testing.assert_allclose(run.x[-1], target, rtol=0, atol=1e-9)
-    assert p.outflow(run.x[-1]) == pytest.approx(q, rel=1e-9)  # at rest all the water pumped in flows out
-    assert (run.x >= 0).all()  # a positive inflow into empty tanks: heights stay physical
-
-
-def test_two_tank_transfer_function():
-    p = dynmodels.load("two_tank")
-    A1, A2 = math.pi * 2.0**2 / 4, math.pi * 3.0**2 / 4
-    R1, R2 = 10.0, 20.0
-    tf = p.transfer_function()
-    assert isinstance(tf, control.TransferFunction)
-    assert tf.input_labels == ["q_i"] and tf.output_labels == ["q_o"]
-    np.testing.assert_allclose(np.ravel(tf.den[0][0]), [A1 * A2 * R1 * R2, A1 * R1 + A1 * R2 + A2 * R2, 1.0],
-                               rtol=1e-15)
-    assert control.dcgain(tf) == pytest.approx(1.0, rel=1e-15)
-    # against python-control from the plant's own linearization, restricted to the output q_o = h2/R2
-    sys = p.ss([0.0, 0.0], [0.0], outputs=["h2"])
-    q_o = control.ss2tf(control.ss(sys.A, sys.B, sys.C / R2, sys.D / R2))
-    w = np.logspace(-4, 0, 9)
-    np.testing.assert_allclose(tf(1j * w), q_o(1j * w), rtol=1e-9)
-    A, _ = p.linearize([0.0, 0.0], [0.0])
-    np.testing.assert_allclose(np.sort(tf.poles().real), np.sort(np.linalg.eigvals(A).real), rtol=1e-9)
-    assert np.all(tf.poles().imag == 0) and np.all(tf.poles().real < 0)  # two real, stable modes
-
-
-def test_two_tank_exact_step_is_the_zero_order_hold():
-    """The closed form equals scipy's tight reference on a held, changing inflow."""
-    p = dynmodels.load("two_tank")
-    t = np.arange(301) * p.dt
-    u = check.spec(p).input(t)
-    assert (u > 0).all()
-    exact = p.reference(x0=[1.0, 0.5], t_final=300.0, u=u)
-    tight = dynmodels.reference.integrate(p, [1.0, 0.5], 300.0, u, None, 0.0)
-    assert exact.source == "closed form"
-    np.testing.assert_allclose(exact.x, tight.x, rtol=0, atol=1e-10)
+    assert "coexistence" not in {r.check for r in check.cross_check(strong)}  # no point, so no such check
 
 
 @pytest.mark.parametrize("plant", POPULATIONS)
@@ -221,16 +126,6 @@ def test_negative_population_is_refused(plant):
         p.simulate(x0=[math.nan] * len(p.states), t_final=1.0)
     with pytest.raises(InputError, match="integrator applies to MuJoCo plants only"):
         p.simulate(t_final=1.0, integrator="rk4")
-
-
-@pytest.mark.parametrize("plant, param", [("logistic", "K"), ("logistic", "r"), ("two_tank", "D1"),
-                                          ("two_tank", "D2"), ("two_tank", "R1"), ("two_tank", "R2"),
-                                          ("lotka_volterra", "d"), ("lotka_volterra", "e"),
-                                          ("competing_species", "c1")])
-@pytest.mark.parametrize("value", [0.0, -1.0, math.nan])
-def test_non_positive_parameters_are_refused(plant, param, value):
-    with pytest.raises(ParameterError, match=rf"parameter '{param}'.*must be a finite number > 0"):
-        dynmodels.load(plant, **{param: value})
 
 
 def test_rates_that_may_be_negative_or_zero():
