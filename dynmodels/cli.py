@@ -206,7 +206,7 @@ def cmd_render(args) -> int:
     render.check_budget(plant, seconds, fps, size, names=(t_flag, "--fps", "--size"), speed=speed,
                         speed_name="--speed")
     n_frames = render.frame_count(seconds, fps, speed)
-    check_output(args.out, render.SUFFIXES, render.estimate_bytes(n_frames, *size, suffix), field="--out")
+    check_output(args.out, render.SUFFIXES, render.video_bytes(n_frames, *size, suffix), field="--out")
     x0, u = _demo(plant, render.run_seconds(plant, seconds), _floats(args.x0, "--x0") if args.x0 else None)
     try:
         images = render.frames(plant, x0=x0, seconds=seconds, u=u, fps=fps, size=size,

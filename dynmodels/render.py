@@ -524,7 +524,7 @@ def _text_box(image, lines, right=False):
     return np.asarray(Image.alpha_composite(frame, layer).convert("RGB"))
 
 
-def estimate_bytes(n_frames: float, width: int, height: int, suffix: str) -> float:
+def video_bytes(n_frames: float, width: int, height: int, suffix: str) -> float:
     """At least about how large a video file is (for the check before a render): 1/4000 of the raw
     frames for an H.264 MP4 (measured: the gallery's 480x360 MP4s of 121 frames, 63 MB raw, are 14-103
     kB, 1/4500 to 1/600), 1/100 for a GIF (a 161x121 one of 11 frames: 1/55)."""
@@ -575,7 +575,7 @@ def write(path, images, fps, *, field: str = "output file") -> Path:
 
     shape = np.shape(images[0]) if len(images) else (0, 0)
     suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
-    path = check_output(path, SUFFIXES, estimate_bytes(len(images), shape[1], shape[0], suffix), field=field)
+    path = check_output(path, SUFFIXES, video_bytes(len(images), shape[1], shape[0], suffix), field=field)
     if not len(images):
         raise InputError("images must hold at least one frame, got none")
     check_even(shape[1], shape[0], suffix, "frames of")
@@ -662,7 +662,7 @@ def video(plant, path, x0=None, u=None, t_final=None, fps=30, size=(640, 480), c
     check_budget(plant, seconds, rate, (width, height), names=names, speed=speed)
     suffix = Path(path).suffix.lower() if isinstance(path, (str, os.PathLike)) else ""
     # the path before the frames: a typo in a folder name must not cost a whole render
-    check_output(path, SUFFIXES, estimate_bytes(frame_count(seconds, rate, speed), width, height, suffix),
+    check_output(path, SUFFIXES, video_bytes(frame_count(seconds, rate, speed), width, height, suffix),
                  field="path")
     check_even(width, height, suffix)
     images = frames(plant, x0=x0, seconds=seconds, u=u, fps=rate, size=(width, height), camera=camera,

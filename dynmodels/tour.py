@@ -116,7 +116,7 @@ def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder"
     for name in plants:  # each video as long as the plant's run at its speed (the stepper's: x1/10)
         cls = plant_class(name)
         frames = render.frame_count(min(cls.t_final, seconds), fps, render.video_speed(cls))
-        estimate += render.estimate_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE
+        estimate += render.video_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE
     out = check_folder(out, estimate, field=field)
     try:
         out.mkdir(parents=True, exist_ok=True)

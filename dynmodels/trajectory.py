@@ -41,7 +41,6 @@ def table_bytes(rows: float, columns: int) -> float:
     return float(rows) * columns * 8 + 4096
 
 
-estimate_bytes = table_bytes  # alias until integration (dynmodels/cli.py imports it)
 
 
 @dataclass(frozen=True)

@@ -250,7 +250,7 @@ def test_a_video_that_does_not_fit_names_the_users_path(tmpfs, monkeypatch):
     """ffmpeg runs out of room while writing (the estimate made too small on purpose): one line naming
     the user's path and ffmpeg's reason, and no temporary file."""
     small = tmpfs("64k")
-    monkeypatch.setattr(render, "estimate_bytes", lambda *args: 0)
+    monkeypatch.setattr(render, "video_bytes", lambda *args: 0)
     noise = np.random.default_rng(0).integers(0, 255, (10, 240, 320, 3), dtype=np.uint8)  # incompressible
     with pytest.raises(OutputError) as err:
         render.write(small / "v.mp4", list(noise), 10)
