@@ -23,10 +23,10 @@ from .checkspec import CheckSpec  # noqa: E402
 from .errors import DynmodelsError, InputError, OutputError, ParameterError, SimulationError, UnknownPlantError  # noqa: E402
 from .gym import register_when_gymnasium_is_imported as _register_gymnasium  # noqa: E402
 from .plant import MujocoPlant, Plant  # noqa: E402
-from .plants import load, names, plant_class, registry  # noqa: E402  (the registry: dynmodels/plants)
+from .plants import load, names, plant_class, registry  # noqa: E402, F401  (re-exported: the registry, dynmodels/plants)
 from .sweeps import sweep  # noqa: E402  (the module is dynmodels.sweeps; xarray is imported by a sweep)
 from .trajectory import Trajectory  # noqa: E402
-from .version import __version__  # noqa: E402
+from .version import __version__  # noqa: E402, F401  (re-exported)
 
 _register_gymnasium()  # every suite task as gymnasium.make("dynmodels/<plant>-<task>-v0") (dynmodels/gym.py)
 hooks.after_import("mediapy", hooks.point_mediapy_at_ffmpeg)  # read_video finds an ffmpeg (dynmodels/hooks.py)
