@@ -42,14 +42,17 @@ class Plant:
 
     Class attributes a plant module sets: ``name``, ``title``, ``section`` (the book's place),
     ``equations`` (its equation numbers), ``states`` and ``inputs`` (book order), ``parameters``,
-    ``presets``, ``default_x0`` and ``t_final`` (a sensible run length). How the cross-check exercises
-    the plant is not physics: its module describes that in a ``dynmodels.checkspec.CheckSpec`` beside it.
+    ``presets``, ``default_x0`` and ``t_final`` (a sensible run length); a plant from outside the book
+    also names its ``citation``. How the cross-check exercises the plant and how a video draws it are not
+    physics: its module describes them in a ``dynmodels.checkspec.CheckSpec`` and a
+    ``dynmodels.drawspec.DrawSpec`` beside it.
     """
 
     name: ClassVar[str]
     title: ClassVar[str]
-    section: ClassVar[str]
+    section: ClassVar[str]  # where in the cited work: "Example 1.2" of Zak's book, or of ``citation``
     equations: ClassVar[str]
+    citation: ClassVar[str | None] = None  # the work a plant from outside the book cites; None: Zak's book
     states: ClassVar[tuple[str, ...]]
     inputs: ClassVar[tuple[str, ...]]
     # Every state and input name -> (its unit, what 0 is and which sign is positive), from the module

@@ -23,7 +23,6 @@ from .plant import MujocoPlant
 from .plants import load, names, plant_class
 
 PAGE = gallery.MARKDOWN  # the page a merge reads its rows from
-read_gallery = gallery.read_gallery  # alias until integration (tests/test_video_readback.py reads it here)
 
 
 def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plants=None,

@@ -33,6 +33,7 @@ def no_plant_is_loaded(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("a plant was loaded before the arguments were checked")
     monkeypatch.setattr(dynmodels, "load", refuse)
+    monkeypatch.setattr(dynmodels.plants, "load", refuse)  # what the suite calls
 
 
 @pytest.fixture(scope="session")

@@ -55,7 +55,7 @@ BOOK_CITATION = "Zak, *Systems and Control*"
 
 def _citation(cls) -> str | None:
     """The work a plant from outside the book cites (its class's ``citation``); None for a book plant."""
-    return getattr(cls, "citation", None)
+    return cls.citation
 
 
 def _numbers(cls) -> list[str]:

@@ -155,6 +155,12 @@ def test_unknown_domain_names_the_closest_and_every_domain():
     assert issubclass(dynmodels.UnknownPlantError, dynmodels.DynmodelsError)
 
 
+def test_the_no_plant_fixture_catches_a_load(no_plant_is_loaded):
+    """The fixture the argument-check tests lean on does catch a task that loads its plant."""
+    with pytest.raises(AssertionError, match="a plant was loaded before the arguments were checked"):
+        suite.load("cartpole", "balance")
+
+
 @pytest.mark.parametrize("kwargs, message", [
     ({"seed": 0}, r"pendulum swingup: unknown task_kwargs key 'seed'; valid: time_limit, random, preset, params, "
      r"randomize, obs_noise, action_noise$"),

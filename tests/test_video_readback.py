@@ -8,7 +8,7 @@ import mediapy
 import numpy as np
 import pytest
 
-from dynmodels import render, tour
+from dynmodels import gallery, render
 
 GALLERY = Path(__file__).resolve().parents[1] / "renders"
 FPS = 10.0
@@ -51,7 +51,7 @@ def test_a_gif_reads_back_exactly(tmp_path):
 def test_every_video_of_the_gallery_reads_back():
     """Each committed MP4: as many frames as its header says, the poster's size, and its middle frame is
     the poster (the tour's poster is frame len // 2 of the same images, saved losslessly as a PNG)."""
-    rows = tour.read_gallery(GALLERY)
+    rows = gallery.read_gallery(GALLERY)
     videos = sorted(GALLERY.glob("*.mp4"))
     assert [v.stem for v in videos] == sorted(rows)
     for path in videos:

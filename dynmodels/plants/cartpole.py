@@ -37,11 +37,11 @@ along z. State map: dof_order (1, 0) (MuJoCo's dof 0 is the cart, 1 the stick), 
 x = (qpos[1], qvel[1], qpos[0], qvel[0]).
 
 Coulomb friction in MuJoCo is the slide joint's ``frictionloss`` = mu_c, a soft constraint: while the cart
-slides its force is exactly mu_c (tests/plants/test_cartpole.py asserts that the constraint is saturated in every
-sliding sample of the derivative check), and at rest it sticks like a stiff damper with the time constant
-``solreffriction[0]`` = 2 ms, the shortest that is stable at the 1 ms step (MuJoCo needs >= 2 dt), and
-impedance 0.99 (regularisation R ~ 1% of the inverse inertia). The transition therefore smears over a few
-time constants. The book's sign(x_dot) has no sticking phase (sign(0) = 0), so the scipy reference is
+slides its force is exactly mu_c (tests/plants/test_cartpole.py asserts that the constraint is saturated in
+every sliding sample of the derivative check), and at rest it sticks like a stiff damper with the time
+constant ``solreffriction[0]`` = 2 ms, the shortest that is stable at the 1 ms step (MuJoCo needs >= 2 dt),
+and impedance 0.99 (regularisation R ~ 1% of the inverse inertia). The transition therefore smears over a
+few time constants. The book's sign(x_dot) has no sticking phase (sign(0) = 0), so the scipy reference is
 valid only while the cart slides, and ``linearize`` refuses a state within 1e-5 m/s of x_dot = 0 while
 mu_c > 0 (there is no derivative there: linearize the ``frictionless`` preset, friction as a disturbance,
 or at a sliding state).
