@@ -33,7 +33,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     any work: the names (UnknownPlantError with the closest), the video arguments, the folder, and the
     page to merge into. Progress goes to ``stream`` (default: sys.stderr). ``ghost``: the MuJoCo videos
     carry the book's ODE as a translucent second body (dynmodels.render.frames). Each video plays at its
-    plant's ``video_speed`` (the stepper's 0.1: its 0.5 s run in slow motion, 5 s at ``fps``)."""
+    draw spec's ``video_speed`` (the stepper's 0.1: its 0.5 s run in slow motion, 5 s at ``fps``)."""
     stream = sys.stderr if stream is None else stream
     merge = plants is not None
     plants = select(plants) if merge else names()
@@ -56,7 +56,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         u = cs.input(plant.grid(length)) if plant.inputs else None
         print(f"[{i}/{len(plants)}] {name}: rendering", file=stream, flush=True)
         mujoco_plant = isinstance(plant, MujocoPlant)  # a ghost of the book's ODE over MuJoCo's run
-        # at the plant's own video_speed (frames' default): the stepper's 0.5 s run in slow motion, a 5 s video
+        # at the draw spec's video_speed (frames' default): the stepper's 0.5 s run in slow motion, a 5 s video
         images = render.frames(plant, x0=x0, seconds=length, u=u, fps=fps, size=size, ghost=ghost and mujoco_plant)
         render.write(out / f"{name}.mp4", images, fps)
         poster = images[len(images) // 2]
