@@ -54,10 +54,12 @@ from ..population import Population, PopulationCheck
 
 
 class Verhulst(Population):
-    """Logistic population growth: Strogatz, *Nonlinear Dynamics and Chaos*, Section 2.3 (not the book's)."""
+    """Logistic population growth: Strogatz, *Nonlinear Dynamics and Chaos*, Section 2.3 (not Zak's book).
+
+    Its equations, parameters, simulation and checks: the docstring of ``dynmodels.plants.verhulst``."""
     citation = "Strogatz, *Nonlinear Dynamics and Chaos*"
     name = "verhulst"
-    title = "logistic population growth (Strogatz)"
+    title = "logistic population growth"
     section = "Section 2.3"
     equations = "N_dot = r N (1 - N/K)"
     states = ("N",)
@@ -96,12 +98,17 @@ NEW = ("pendulum_copy", "verhulst")
 # plant, a few seconds), the cross-check, the MJCF and the CLI's description of the new plants, the suite's
 # and the gallery's listings, and the import layers (a new plant module fits its pattern).
 PER_PLANT = ["tests/test_crosscheck.py::test_trajectory_matches_the_book[{}]",
+             "tests/test_api.py::test_plant_attributes[{}]",
+             "tests/test_conventions.py::test_every_plant_class_has_its_own_docstring[{}]",
              "tests/test_cli.py::test_info_json_is_the_registry[{}]",
              "tests/test_cli.py::test_info_text_shows_everything_aligned[{}]",
              "tests/test_tour.py::test_the_committed_gallery_shows[{}]"]
 TESTS = ["tests/test_docstrings.py", "tests/test_docs.py", "tests/test_layers.py::test_every_module_has_a_layer",
          "tests/test_crosscheck.py::test_derivatives_match_the_book[pendulum_copy]",
          "tests/test_mjcf.py::test_raw_mjcf_compiles_to_the_default_plant[pendulum_copy]",
+         "tests/test_mjcf.py::test_top_level_element_order[pendulum_copy]",
+         "tests/test_conventions.py::test_every_plant_with_inputs_has_a_sign_test[pendulum_copy]",
+         "tests/test_conventions.py::test_every_mujoco_plant_is_in_the_geometry_test[pendulum_copy]",
          "tests/test_suite.py::test_every_mujoco_plant_has_a_domain_or_is_listed_without_one",
          "tests/test_suite.py::test_every_domain_and_exemption_is_a_registered_mujoco_plant",
          "tests/test_tour.py::test_the_committed_gallery_has_only_registered_plants_and_is_what_the_tour_writes",
@@ -129,9 +136,14 @@ def copy(tmp_path_factory):
     pendulum = (ROOT / "dynmodels" / "plants" / "pendulum.py").read_text()
     renamed = pendulum.replace('name = "pendulum"', 'name = "pendulum_copy"')
     assert renamed != pendulum, "the pendulum's module no longer says name = \"pendulum\": rename it another way"
-    renamed = renamed.replace("mjcf/pendulum.xml", "mjcf/pendulum_copy.xml")
+    # a rename inside the two files: the module's paths and the MJCF's model name follow the file names
+    renamed = renamed.replace("mjcf/pendulum.xml", "mjcf/pendulum_copy.xml").replace(
+        "``dynmodels.plants.pendulum``", "``dynmodels.plants.pendulum_copy``")
     (src / "dynmodels" / "plants" / "pendulum_copy.py").write_text(renamed)
-    (src / "mjcf" / "pendulum_copy.xml").write_text((ROOT / "mjcf" / "pendulum.xml").read_text())
+    xml = (ROOT / "mjcf" / "pendulum.xml").read_text()
+    assert '<mujoco model="pendulum">' in xml, "the pendulum's MJCF names its model another way: rename it so"
+    (src / "mjcf" / "pendulum_copy.xml").write_text(xml.replace('<mujoco model="pendulum">',
+                                                                '<mujoco model="pendulum_copy">'))
     (src / "dynmodels" / "plants" / "verhulst.py").write_text(VERHULST)
     boot = base / "boot"
     boot.mkdir()
@@ -172,4 +184,6 @@ def test_two_files_pass_the_generic_tests_with_nothing_else_edited(copy):
         assert any(f"no video yet: {name} has no row" in s for s in skipped), skipped
         assert any("not in the README yet" in s and f"{name!r}" in s for s in skipped), skipped
     assert any("no task yet: pendulum_copy has no dm_control domain" in s for s in skipped), skipped
+    assert any("no sign test yet: pendulum_copy" in s for s in skipped), skipped
+    assert any("no geometry test yet" in s and "pendulum_copy" in s for s in skipped), skipped
     assert not any("verhulst" in s and "no task yet" in s for s in skipped)  # scipy: no domain to have
