@@ -114,6 +114,13 @@ def test_every_page_loads_and_every_link_video_and_image_works(site):
                     if r.status >= 400 and r.url != base + "favicon.ico" else None)
             page.on("request", lambda req: None if req.url.startswith((base, "data:", "blob:"))
                     else log.append(f"request off the site: {req.url}"))
+            # the page's own requests still in flight (a video's buffering aside): a page is left only when
+            # they have ended, so that going on to the next page aborts none of them (the search index
+            # and the icon were, once, on a loaded machine)
+            pending = set()
+            page.on("request", lambda req: pending.add(req) if req.resource_type != "media" else None)
+            page.on("requestfinished", pending.discard)
+            page.on("requestfailed", pending.discard)
             for name in pages:
                 log.clear()
                 # networkidle: what the page loads after "load" (the search worker and its index) is in too,
@@ -122,7 +129,12 @@ def test_every_page_loads_and_every_link_video_and_image_works(site):
                 page.wait_for_function(LOADED, timeout=30_000)
                 page.wait_for_function(IMAGES, timeout=30_000)
                 seen[name] = page.evaluate(PAGE)
+                settled = time.perf_counter() + 30
+                while pending and time.perf_counter() < settled:
+                    page.wait_for_timeout(50)
                 problems += [f"{name}: {line}" for line in log]
+                problems += [f"{name}: a request did not end in 30 s: {req.url}" for req in pending]
+                pending.clear()
         finally:
             browser.close()
     print(f"\n{browser.version}: {len(pages)} pages opened and checked in {time.perf_counter() - t0:.1f} s")
