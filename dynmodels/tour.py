@@ -67,7 +67,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
             plot.plot(figure, out / f"{figure}.png")
         passed = all(r.passed for r in res)
         worst = max((r.error for r in res if r.check == "trajectory"), default=float("nan"))
-        kind = "MuJoCo" if isinstance(plant, MujocoPlant) else "scipy"
+        kind = "MuJoCo" if mujoco_plant else "scipy"
         rows[name] = gallery.row(name, plant.section, plant.equations, kind, worst, passed, len(res))
         if merge:
             gallery.write_pages(out, rows)
