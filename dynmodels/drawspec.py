@@ -22,6 +22,7 @@ from typing import ClassVar
 import numpy as np
 
 _SPECS: dict[type, type[DrawSpec]] = {}
+TOUCH_TOLERANCE = 1e-3  # metres: a gap or overlap a 640x480 frame of any of the models cannot show
 
 
 class DrawSpec:
@@ -45,6 +46,19 @@ class DrawSpec:
     trace_drift, trace_radius, trace_rgba
         How ``trace``'s recorded points are drawn: each moved by ``trace_drift`` (m/s) times its age,
         as rods of ``trace_radius`` (m) in ``trace_rgba``.
+    touching : tuple of (str, str)
+        Pairs of geom names drawn in contact at every instant (a sliding mass on its rod, a mass on its
+        track): their distance (``mujoco.mj_geomDistance``, negative when they overlap) is at most
+        ``TOUCH_TOLERANCE`` over a video (tests/test_framing.py checks the gallery's runs).
+    apart : tuple of (str, str)
+        Pairs of geom names that must not pass through each other (the quarter car's wheel and road):
+        they overlap by at most ``TOUCH_TOLERANCE``.
+    unframed : tuple of str
+        Geoms a video may cut at the frame's edge (a road or rail longer than the view); every other geom,
+        planes aside, and every drawn link stays inside the frame at every frame of the gallery's run.
+    ghost_label : str or None
+        The geom on which a ghost video writes its labels (the MuJoCo body's, and the book ghost's): the
+        part where the eye looks for a difference. None: no labels in the scene.
 
     Examples
     --------
@@ -66,6 +80,10 @@ class DrawSpec:
     trace_drift: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.0)
     trace_radius: ClassVar[float] = 0.02  # metres
     trace_rgba: ClassVar[tuple[float, float, float, float]] = (0.95, 0.55, 0.1, 1.0)
+    touching: ClassVar[tuple[tuple[str, str], ...]] = ()
+    apart: ClassVar[tuple[tuple[str, str], ...]] = ()
+    unframed: ClassVar[tuple[str, ...]] = ()
+    ghost_label: ClassVar[str | None] = None
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -78,6 +96,12 @@ class DrawSpec:
     def video_notes(self) -> list[str]:
         """Lines the video's overlay adds: what its drawing exaggerates or invents (the machine tool's
         twist drawn 100x, the quarter car's drawing speed), so a viewer is told. Default: none."""
+        return []
+
+    def legend(self) -> list[tuple[str, tuple[float, float, float]]]:
+        """What the video's colours mean, as (label, rgb) pairs, rgb in [0, 1] (the stepper's poles: red
+        for a positive phase current, blue for a negative one): the overlay draws each as a swatch and its
+        label. Default: none."""
         return []
 
     def links(self, model, data) -> list:
