@@ -59,6 +59,11 @@ class DrawSpec:
     ghost_label : str or None
         The geom on which a ghost video writes its labels (the MuJoCo body's, and the book ghost's): the
         part where the eye looks for a difference. None: no labels in the scene.
+    video_seconds : float or None
+        The simulated span of the plant's gallery video (``dynmodels tour``): as long as its dynamics need
+        (a few time constants, a full cycle). None: the tour's cap, min(t_final, 6 s).
+    curve_names : dict
+        What an animated plot calls each state ({"x1": "prey"}), beside its name and unit; default: the name.
 
     Examples
     --------
@@ -84,6 +89,8 @@ class DrawSpec:
     apart: ClassVar[tuple[tuple[str, str], ...]] = ()
     unframed: ClassVar[tuple[str, ...]] = ()
     ghost_label: ClassVar[str | None] = None
+    video_seconds: ClassVar[float | None] = None
+    curve_names: ClassVar[dict[str, str]] = {}
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -102,6 +109,20 @@ class DrawSpec:
         """What the video's colours mean, as (label, rgb) pairs, rgb in [0, 1] (the stepper's poles: red
         for a positive phase current, blue for a negative one): the overlay draws each as a swatch and its
         label. Default: none."""
+        return []
+
+    def reference_lines(self, traj) -> list[tuple[str, dict[str, float]]]:
+        """What an animated plot (``dynmodels.plot.animate``) marks as reference over the run ``traj``, as
+        (label, {state: value}) pairs: an equilibrium, a carrying capacity, a tank's rim. Each value is a
+        dashed line on its state's axes; where both coordinates of the phase portrait are given, a marker
+        there. Default: none."""
+        return []
+
+    def tanks(self, traj) -> list[tuple[str, float, str]]:
+        """The vessels an animated plot draws beside its curves, in the order the water flows, as
+        (state, top, outflow): the state's level fills a tank drawn ``top`` high (in the state's unit),
+        ``outflow`` names the flow out of it (into the next tank; the last one's out of the plant); the
+        plant's first input fills the first. Default: none (no tank panel)."""
         return []
 
     def links(self, model, data) -> list:
@@ -185,7 +206,8 @@ def spec_class(plant_class: type) -> type[DrawSpec]:
     >>> from dynmodels.plants import plant_class
     >>> drawspec.spec_class(plant_class("pendulum")).__name__
     'PendulumDrawSpec'
-    >>> drawspec.spec_class(plant_class("two_tank")) is drawspec.DrawSpec
+    >>> from dynmodels.plant import OdePlant
+    >>> drawspec.spec_class(OdePlant) is drawspec.DrawSpec  # no module defines its spec
     True
     """
     for cls in plant_class.__mro__:
