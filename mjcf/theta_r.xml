@@ -21,7 +21,9 @@
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -2.6" size="6 6 0.1" material="grid"/>
-    <camera name="front" pos="0 -6 0.3" xyaxes="1 0 0 0 0 1"/>
+    <!-- front (the videos'): 5 m out, level with the arm's reach, a little right of the hub: over the
+         gallery's run the arm sweeps theta from -0.64 to 1.72 with the load out to r = 1.49 -->
+    <camera name="front" pos="0.35 -5 0.3" xyaxes="1 0 0 0 0 1"/>
     <camera name="close" pos="0 -3.5 0.8" xyaxes="1 0 0 0 0.3 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
     <geom name="hub" type="cylinder" size="0.1 0.06" zaxis="0 1 0" material="dark"/>
@@ -31,14 +33,17 @@
       <!-- the lumped mass m1 = 10 kg at r1 = 1 m is a book point mass: 0.4 m1 (1 um)^2 = 4e-12
            (dynmodels.plant.point_inertia) -->
       <inertial pos="1 0 0" mass="10" diaginertia="4e-12 4e-12 4e-12"/>
-      <!-- blue, not the neutral grey: the arm must stand out against the pale sky -->
-      <geom name="cylinder" type="capsule" fromto="0 0 0 1 0 0" size="0.05" material="self"/>
-      <geom name="m1" class="mass" pos="1 0 0" size="0.14"/>
+      <!-- the book's outer cylinder (Fig. 1.8), blue, not the neutral grey: the arm must stand out against
+           the pale sky. Its lumped mass m1 is the blue ball at its mouth (r1); the load's piston slides in it -->
+      <geom name="cylinder" type="capsule" fromto="0 0 0 1 0 0" size="0.06" material="self"/>
+      <geom name="m1" type="sphere" pos="1 0 0" size="0.13" material="self"/>
       <body name="load">
         <joint name="r" type="slide" axis="1 0 0"/>
         <!-- the load m2 = 3 kg, a book point mass: 0.4 m2 (1 um)^2 = 1.2e-12 -->
         <inertial pos="0 0 0" mass="3" diaginertia="1.2e-12 1.2e-12 1.2e-12"/>
-        <geom name="piston" type="capsule" fromto="-0.6 0 0 0 0 0" size="0.025"/>
+        <!-- the telescoping piston, 0.6 m behind the load: over the gallery's run (0.51 <= r <= 1.49) its
+             inner end stays inside the cylinder (below r1 = 1) and in front of the hub (above -0.1) -->
+        <geom name="piston" type="capsule" fromto="-0.6 0 0 0 0 0" size="0.035" material="dark"/>
         <geom name="m2" class="mass" size="0.1"/>
       </body>
     </body>

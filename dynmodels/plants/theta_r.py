@@ -112,7 +112,19 @@ class ThetaRDrawSpec(DrawSpec):
     plant_class = ThetaR
     link_radius = 0.06  # the arrows 3 cm wide, for an arm 1 to 2 m long
     arrow_length = 0.8  # m, an arrow at its check box's full input (T_theta 150 N m, F_r 60 N)
-    arrow_front = -0.2  # y of the arrows: in front of the masses (radius 0.14 and 0.1), towards the cameras
+    arrow_front = -0.2  # y of the arrows: in front of the masses (radius 0.13 and 0.1), towards the cameras
+    # the load's piston telescopes out of the arm's cylinder over the whole gallery run (mjcf/theta_r.xml);
+    # the load rides its piston
+    touching = (("piston", "cylinder"), ("m2", "piston"))
+    ghost_label = "m2"  # the load: where r and theta both show
+
+    def legend(self):
+        """Which ball is which: m1 (blue, the arm's colour) fixed at r1 on the arm's cylinder, the load m2
+        (red) at the variable radius r on its piston (Example 1.3, Fig. 1.8)."""
+        m = self.plant.model
+        rgb = {name: tuple(float(c) for c in m.mat_rgba[m.material(name).id][:3]) for name in ("self", "effector")}
+        return [(f"m1, fixed at r1 = {self.plant.params['r1']:g} m", rgb["self"]),
+                ("m2, the load, at r", rgb["effector"])]
 
     def links(self, model, data):
         """The two inputs of (1.33) where they act: the hub torque T_theta as the push it gives the arm at the
