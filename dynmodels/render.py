@@ -17,6 +17,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -86,6 +87,15 @@ def run_seconds(plant, seconds: float) -> float:
     if not isinstance(plant, MujocoPlant):
         return float(seconds)
     return max(1, round(float(seconds) / plant.dt)) * plant.dt
+
+
+def label_scale(height: int) -> mujoco.mjtFontScale:
+    """The font of the labels MuJoCo writes into the scene (the ghost's): 150 % up to 480 pixels high,
+    then in proportion, so a label is the same share of a 720-pixel frame."""
+    for scale in (150, 200, 250, 300):
+        if height <= 480 * scale / 150:
+            return mujoco.mjtFontScale(scale)
+    return mujoco.mjtFontScale.mjFONTSCALE_300
 
 
 FOG_RGBA = (0.62, 0.68, 0.76, 1.0)
@@ -212,66 +222,139 @@ def _camera_id(m, plant, camera) -> int:
     return cam
 
 
-def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, overlay, speed) -> list:
-    """``frames`` of a MuJoCo plant: ``simulate``'s steps, each frame drawn as its draw spec says."""
-    width, height = size
+class Shot(NamedTuple):
+    """One frame of a MuJoCo plant's video before it is drawn to pixels (``shots``).
+
+    ``scene`` holds every geom the frame shows, in this order: the model's geoms (``mjv_updateScene``,
+    from index 0), the trace's rods, the draw spec's links, then the ghost's geoms; ``parts`` gives each
+    group's [start, stop) in the scene. ``data`` is MuJoCo's run at ``t``; ``x`` its book state, ``u`` the
+    input held over the step, ``x_book`` the ghost's book state (None without a ghost)."""
+    t: float
+    x: np.ndarray
+    u: np.ndarray
+    x_book: np.ndarray | None
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    scene: mujoco.MjvScene
+    parts: dict
+
+
+def shots(plant, x0=None, seconds=None, u=None, fps=30, camera=None, ghost=False, speed=None, scene=None,
+          option=None):
+    """The frames of a MuJoCo plant's video as scenes (``Shot``), before any pixel: what ``frames`` draws
+    at each frame, from the same steps. No OpenGL context is needed: a test can project every geom
+    through the camera (``scene.camera``) without rendering.
+
+    The arguments are ``frames``' (checked there); ``scene`` and ``option`` are the ``mujoco.MjvScene`` and
+    ``mujoco.MjvOption`` to fill (None: new ones, for the model ``shots`` renders, which is in each shot).
+    The same scene is refilled at every shot: read it before taking the next.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import render
+    >>> first = next(render.shots(dynmodels.load("pendulum"), seconds=0.1, fps=10))
+    >>> first.t, first.parts["model"][0]
+    (0.0, 0)
+    """
+    speed = video_speed(plant, speed)
+    seconds = plant.t_final if seconds is None else float(seconds)
+    run = _prepare_run(plant, x0, seconds, u, camera, ghost)
+    m = run[1]
+    scene = mujoco.MjvScene(m, maxgeom=MAX_GEOM) if scene is None else scene
+    option = mujoco.MjvOption() if option is None else option
+    yield from _shots(plant, *run, int(frame_count(seconds, fps, speed)), fps, speed, scene, option)
+
+
+def _prepare_run(plant, x0, seconds, u, camera, ghost):
+    """(draw spec, the scene's model, camera id, x0, t, dt, held input, the ghost's book run or None) of a
+    video's run: checked as ``simulate`` checks its first step, before any frame."""
     drawing = drawspec.spec(plant)
     x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, plant.dt, 0.0)
     with mjwarn.capture():
         check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
     m = _scene_model(plant)
     cam = _camera_id(m, plant, drawing.video_camera if camera is None else camera)
+    book = ghost_run(plant, x0, t, u, held) if ghost else None
+    return drawing, m, cam, x0, t, dt, held, book
+
+
+MAX_GEOM = 10000  # mujoco.Renderer's scene size: the coils, traces and ghost of every model fit
+
+
+def _shots(plant, drawing, m, cam, x0, t, dt, held, book, n_frames, fps, speed, scene, option):
     d = mujoco.MjData(m)
     set_state(plant, d, x0, np.zeros(m.nu))
     mujoco.mj_forward(m, d)
-    book = ghost_run(plant, x0, t, u, held) if ghost else None
-    gd = mujoco.MjData(m) if ghost else None
-    free = free_coordinates(plant, x0) if ghost else None
-    try:
-        renderer = mujoco.Renderer(m, height, width)
-    except Exception as err:  # the GL backends raise their own types
-        raise _gl_error(err) from err
-    n_frames = int(frame_count(seconds, fps, speed))
+    gd = mujoco.MjData(m) if book is not None else None
+    free = free_coordinates(plant, x0) if book is not None else None
+    camera = mujoco.MjvCamera()
+    if cam < 0:
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        mujoco.mjv_defaultFreeCamera(m, camera)
+    else:
+        camera.type, camera.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, cam
     shown = frame_steps(n_frames, len(t) - 1, dt, fps, speed)
-    # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2
-    decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
-    out, k, x, u_k = [], 0, x0, held.first()
+    k, x, u_k = 0, x0, held.first()
     traced: list[tuple[float, np.ndarray]] = []  # (time, point) of the draw spec's trace, one per frame
-    with renderer, mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
+    with mjwarn.capture() as log:  # MuJoCo's warnings go into the error, not to stdout
         try:
-            for j in range(n_frames):
+            for j in range(len(shown)):
                 while k < shown[j]:
                     u_k, x = step(plant, m, d, held, k, t, x)  # the same steps as simulate's
                     k += 1
-                _draw_scene(drawing, renderer, m, d, cam, traced)
-                if ghost:
-                    add_ghost(drawing, m, gd, book.x[k], renderer, d, free)
-                image = renderer.render().copy()
-                if overlay:
-                    image = draw_overlay(image, drawing, t[k], x, u_k, book.x[k] if ghost else None, speed,
-                                         decimals)
-                out.append(image)
-                if progress:
-                    progress(j + 1, n_frames)
+                parts = _draw_scene(drawing, scene, option, m, d, camera, traced)
+                if book is not None:
+                    first = scene.ngeom
+                    add_ghost(drawing, m, gd, book.x[k], scene, option, d, free)
+                    parts["ghost"] = (first, scene.ngeom)
+                yield Shot(float(t[k]), x, u_k, None if book is None else book.x[k], m, d, scene, parts)
         except SimulationError as err:
             said = log.describe()
             if not said or said in str(err):
                 raise
             raise SimulationError(f"{err}; {said}", err.time, err.state) from err
+
+
+def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, overlay, speed) -> list:
+    """``frames`` of a MuJoCo plant: ``shots``' scenes, drawn by MuJoCo's renderer."""
+    width, height = size
+    run = _prepare_run(plant, x0, seconds, u, camera, ghost)
+    drawing, m = run[0], run[1]
+    try:
+        renderer = mujoco.Renderer(m, height, width, max_geom=MAX_GEOM, font_scale=label_scale(height))
+    except Exception as err:  # the GL backends raise their own types
+        raise _gl_error(err) from err
+    # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2
+    decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
+    out, n_frames = [], int(frame_count(seconds, fps, speed))
+    with renderer:
+        for shot in _shots(plant, *run, n_frames, fps, speed, renderer.scene, renderer._scene_option):
+            image = renderer.render().copy()
+            if overlay:
+                image = draw_overlay(image, drawing, shot.t, shot.x, shot.u, shot.x_book, speed, decimals)
+            out.append(image)
+            if progress:
+                progress(len(out), n_frames)
     return out
 
 
-def _draw_scene(drawing, renderer, m, d, cam, traced) -> None:
-    """One frame's scene in ``renderer``: the draw spec's per-frame colours (``decorate``), MuJoCo's geoms
-    seen from ``cam`` in the haze, the trace (its point of this frame added to ``traced``) and the links."""
+def _draw_scene(drawing, scene, option, m, d, camera, traced) -> dict:
+    """One frame's scene: the draw spec's per-frame colours (``decorate``), MuJoCo's geoms seen from
+    ``camera`` in the haze, the trace (its point of this frame added to ``traced``) and the links. Returns
+    each group's [start, stop) in the scene (``Shot.parts``)."""
     drawing.decorate(m, d)  # per-frame colours (the stepper's poles by their currents)
-    renderer.update_scene(d, camera=cam)
-    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
+    mujoco.mjv_updateScene(m, d, option, None, camera, mujoco.mjtCatBit.mjCAT_ALL, scene)
+    scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True  # the floor fades out: no moire far off
+    parts = {"model": (0, scene.ngeom)}
     point = drawing.trace(m, d)
     if point is not None:
         traced.append((float(d.time), np.array(point, float)))
-        draw_links(renderer.scene, _trace_rods(drawing, traced, float(d.time)), drawing.link_radius)
-    draw_links(renderer.scene, drawing.links(m, d), drawing.link_radius)
+        draw_links(scene, _trace_rods(drawing, traced, float(d.time)), drawing.link_radius)
+    parts["trace"] = (parts["model"][1], scene.ngeom)
+    draw_links(scene, drawing.links(m, d), drawing.link_radius)
+    parts["links"] = (parts["trace"][1], scene.ngeom)
+    return parts
 
 
 LINK_RGBA = {"spring": np.array([0.75, 0.75, 0.78, 1.0]), "damper": np.array([0.35, 0.35, 0.4, 1.0]),
@@ -329,6 +412,9 @@ def draw_links(scene, links, scale: float) -> None:
         g = scene.geoms[scene.ngeom]
         mujoco.mjv_initGeom(g, geom, np.zeros(3), np.zeros(3), np.eye(3).ravel(), np.asarray(rgba, np.float32))
         mujoco.mjv_connector(g, geom, width, np.asarray(a, float), np.asarray(b, float))
+        # a drawing, not a model geom: the scene slot may hold a geom of an earlier frame's
+        g.objtype, g.objid, g.category = mujoco.mjtObj.mjOBJ_UNKNOWN, -1, mujoco.mjtCatBit.mjCAT_DECOR
+        g.segid = scene.ngeom
         scene.ngeom += 1
 
     capsule, cylinder = mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER
@@ -411,7 +497,7 @@ def free_coordinates(plant, x) -> np.ndarray:
     return free
 
 
-def add_ghost(drawing, m, gd, x, renderer, d, free) -> None:
+def add_ghost(drawing, m, gd, x, scene, option, d, free) -> None:
     """Add the ghost of the book state ``x`` to the renderer's scene, as ``frames`` does with ``ghost``.
 
     The moving geoms of ``m`` at the draw spec's ``ghost_state`` of ``x``, pale (tinted ``GHOST_TINT``) and
@@ -429,8 +515,10 @@ def add_ghost(drawing, m, gd, x, renderer, d, free) -> None:
         Scratch data of ``m`` for the ghost's pose (overwritten).
     x : numpy.ndarray
         The book state the ghost shows.
-    renderer : mujoco.Renderer
-        The renderer, its scene already updated from ``d``.
+    scene : mujoco.MjvScene
+        The frame's scene, already updated from ``d``.
+    option : mujoco.MjvOption
+        The scene's options (which geom groups are drawn).
     d : mujoco.MjData
         MuJoCo's run at this frame.
     free : numpy.ndarray
@@ -438,9 +526,8 @@ def add_ghost(drawing, m, gd, x, renderer, d, free) -> None:
     """
     gd.qpos[:], gd.qvel[:], gd.act[:] = drawing.ghost_state(x, d, free)
     mujoco.mj_kinematics(m, gd)
-    scene = renderer.scene
     first = scene.ngeom
-    mujoco.mjv_addGeoms(m, gd, renderer._scene_option, mujoco.MjvPerturb(),
+    mujoco.mjv_addGeoms(m, gd, option, mujoco.MjvPerturb(),
                         int(mujoco.mjtCatBit.mjCAT_DYNAMIC), scene)
     for i in range(first, scene.ngeom):
         g = scene.geoms[i]
