@@ -22,10 +22,14 @@
     <geom name="ground" type="plane" pos="0 0 -0.13" size="6 3 0.1" material="grid"/>
     <camera name="side" pos="0 -4 0.5" xyaxes="1 0 0 0 0.1 1"/>
     <camera name="close" pos="0 -2 0.4" xyaxes="1 0 0 0 0.2 1"/>
-    <!-- the carts drift together (the system's rigid-body mode): this camera follows their centre of mass -->
-    <camera name="track" mode="trackcom" pos="0 -2 0.4" xyaxes="1 0 0 0 0.2 1"/>
+    <!-- the carts drift together (the system's rigid-body mode): this camera (the videos') follows their
+         centre of mass, 3.5 m out: 3.9 m of track in view, both carts and the force's arrow when the
+         spring is stretched most (the carts' centres 2.24 m apart in the gallery's run) -->
+    <camera name="track" mode="trackcom" pos="0 -3.5 0.6" xyaxes="1 0 0 0 0.15 1"/>
     <light name="key" pos="0 -4 3" dir="0 1 -0.6"/>
-    <geom name="floor" type="box" pos="0 0 -0.11" size="3 0.3 0.01" material="ground"/>
+    <!-- the track the carts slide on, from x = -1 to 5.2: the gallery's run takes cart 1's centre from
+         -0.07 to 2.31 and cart 2's from 0.5 to 4.55 (each cart 0.3 m long) -->
+    <geom name="floor" type="box" pos="2.1 0 -0.11" size="3.1 0.3 0.01" material="ground"/>
     <body name="cart1" pos="-0.5 0 0" childclass="cart">
       <joint name="x1"/>
       <!-- m1 = 1 kg; a cart only slides: its rotational inertia only needs to be valid -->

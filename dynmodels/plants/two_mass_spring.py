@@ -95,9 +95,12 @@ class TwoMassSpringDrawSpec(DrawSpec):
     from the state; the physics is the MJCF's."""
 
     plant_class = TwoMassSpring
-    arrow_length = 1.0  # m, the arrow at the check box's full u (2 N)
+    arrow_length = 0.7  # m, the arrow at the check box's full u (2 N): in the frame beside the carts
     video_camera = "track"  # videos: the carts drift off (the rigid-body mode); this camera follows them
     arrow_front = -0.13  # y of the arrow: on cart 1's face towards the cameras (the cart's is at -0.1)
+    touching = (("cart1", "floor"), ("cart2", "floor"))  # both carts on their track over the whole run
+    unframed = ("floor",)  # the track: longer than the tracking camera's view
+    ghost_label = "cart2"  # the far cart: the spring's and the force's effect shows last there
 
     def links(self, model, data):
         """The spring k between the carts' hooks (drawn; the fixed tendon "spring" of the MJCF is the physics),
