@@ -15,7 +15,7 @@ from pathlib import Path
 
 import mediapy
 
-from . import check, docs, gallery, plot, render
+from . import check, docs, drawspec, gallery, plot, render
 from .checkspec import spec
 from .errors import InputError, OutputError, UnknownPlantError
 from .files import atomic_path, check_folder
@@ -50,7 +50,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         print(f"[{i}/{len(plants)}] {name}: checking", file=stream, flush=True)
         res = check.cross_check(plant)
         results += res
-        length = min(plant.t_final, seconds)
+        length = video_length(plant, seconds)
         cs = spec(plant)
         x0 = cs.x0()
         u = cs.input(plant.grid(length)) if plant.inputs else None
@@ -81,6 +81,13 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     if failed:
         print(f"\n{len(failed)} of {docs.plural(len(results), 'check')} FAILED", file=stream)
     return 1 if failed else 0
+
+
+def video_length(plant, seconds: float) -> float:
+    """The simulated seconds of a plant's (or plant class's) video: its draw spec's ``video_seconds``, the time
+    its dynamics need (the tanks' time constants, a predator-prey cycle), else min(t_final, ``seconds``)."""
+    span = drawspec.spec_class(plant if isinstance(plant, type) else type(plant)).video_seconds
+    return min(plant.t_final, seconds) if span is None else float(span)
 
 
 def select(plants, field: str = "plants") -> tuple[str, ...]:
@@ -114,7 +121,7 @@ def prepare_folder(out, plants, fps, size, seconds, field: str = "output folder"
     estimate = 0.0
     for name in plants:  # each video as long as the plant's run at its speed (the stepper's: x1/10)
         cls = plant_class(name)
-        frames = render.frame_count(min(cls.t_final, seconds), fps, render.video_speed(cls))
+        frames = render.frame_count(video_length(cls, seconds), fps, render.video_speed(cls))
         estimate += render.video_bytes(frames, width, height, ".mp4") + 3 * plot.PNG_ESTIMATE
     out = check_folder(out, estimate, field=field)
     try:

@@ -94,6 +94,7 @@ import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
 from ..datasets import cascaded_tanks
+from ..drawspec import DrawSpec
 from ..errors import InputError, ParameterError, SimulationError
 from ..params import Param
 from ..plant import OdePlant
@@ -324,6 +325,30 @@ class CascadedTanksCheck(CheckSpec):
 def _slow_time(plant, h):
     """The slower of the two tanks' time constants 2 sqrt(h_i) / c_i at the levels h (s)."""
     return max(2 * np.sqrt(h[0]) / plant.params["c1"], 2 * np.sqrt(h[1]) / plant.params["c2"])
+
+
+class CascadedTanksDrawSpec(DrawSpec):
+    """What the cascaded tanks' animated plot draws (dynmodels.drawspec): drawing only, read from the run."""
+
+    plant_class = CascadedTanks
+    # Eight slow time constants 2 sqrt(h) / c of the check run's start (8 x 143 s with the defaults, to the
+    # records' 4 s samples): the first two spills over the rim (172 and 512 s into it) and the levels' swing
+    # with the pump.
+    video_seconds = float(np.ceil(8 * _slow_time(CascadedTanks(), CHECK_X0) / 4.0) * 4.0)
+    video_speed = 150.0  # 1144 s in 7.6 s of video
+    curve_names = {"h1": "upper", "h2": "lower"}
+
+    def reference_lines(self, traj):
+        """The upper tank's rim h1_max (above it the weir spills) and the lower level at which the sensor
+        saturates (h2 + y_off = y_max)."""
+        p = self.plant.params
+        return [("rim h1_max: the upper tank spills", {"h1": p["h1_max"]}),
+                ("sensor's top: y = y_max", {"h2": p["y_max"] - p["y_off"]})]
+
+    def tanks(self, traj):
+        """The upper tank drains into the lower one; both drawn to the rim h1_max (equal tanks, r = 1)."""
+        top = self.plant.params["h1_max"]
+        return [("h1", top, "c1 sqrt(h1)"), ("h2", top, "c2 sqrt(h2)")]
 
 
 def _settle(plant, x0, u):

@@ -46,6 +46,7 @@ populations are >= 0).
 import numpy as np
 
 from ..checkspec import CheckResult
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -97,6 +98,37 @@ class CompetingSpecies(Population):
             return None
         x = np.linalg.solve(M, [p["r1"], p["r2"]])
         return x if (x > 0).all() else None
+
+
+def _slow_time(plant) -> float:
+    """The slow time constant of the approach to coexistence (6.8 with the defaults): 1/|Re lambda| of the
+    Jacobian diag(x*) [[-c1, -a1], [-a2, -c2]] of x_dot = x g(x) at the equilibrium x*, where g(x*) = 0."""
+    p, xs = plant.params, plant.coexistence()
+    J = np.diag(xs) @ -np.array([[p["c1"], p["a1"]], [p["a2"], p["c2"]]])
+    return float(1.0 / np.abs(np.linalg.eigvals(J).real).min())
+
+
+class CompetingSpeciesDrawSpec(DrawSpec):
+    """What the competing species' animated plot draws (dynmodels.drawspec): drawing only."""
+
+    plant_class = CompetingSpecies
+    # Five slow time constants (5 x 6.8 with the defaults): the species end within e^-5 ~ 0.7 % of the way
+    # from their start to the coexistence equilibrium.
+    video_seconds = round(5 * _slow_time(CompetingSpecies()), 1)
+    video_speed = 5.0  # 34.1 in 6.8 s of video
+    curve_names = {"x1": "species 1", "x2": "species 2"}
+
+    def reference_lines(self, traj):
+        """The equilibrium the run approaches: coexistence where it is stable, else the single species'
+        level (r1/c1, 0) or (0, r2/c2) nearer the run's end (the winner)."""
+        xs = self.plant.coexistence()
+        if xs is not None:
+            return [(f"coexistence ({xs[0]:.3g}, {xs[1]:.3g})", {"x1": xs[0], "x2": xs[1]})]
+        p = self.plant.params
+        alone = [("species 1 alone (r1/c1, 0)", np.array([p["r1"] / p["c1"], 0.0])),
+                 ("species 2 alone (0, r2/c2)", np.array([0.0, p["r2"] / p["c2"]]))]
+        label, x = min(alone, key=lambda item: float(np.linalg.norm(traj.x[-1] - item[1])))
+        return [(label, {"x1": x[0], "x2": x[1]})]
 
 
 class CompetingSpeciesCheck(PopulationCheck):

@@ -31,6 +31,7 @@ state box, 40, serves the soak and fuzz tests (``sample`` draws x in [0, 40]: po
 import numpy as np
 
 from ..checkspec import CheckResult
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -64,6 +65,16 @@ class Exponential(Population):
 
     def exact_step(self, x, u, h):
         return x * np.exp(self.params["r"] * h)
+
+
+class ExponentialDrawSpec(DrawSpec):
+    """What the exponential animated plot draws (dynmodels.drawspec): drawing only."""
+
+    plant_class = Exponential
+    # Four time constants 1/r (5.6 yr with the default r): x grows e^4 ~ 55 times.
+    video_seconds = round(4.0 / Exponential().params["r"], 1)
+    video_speed = 0.75  # 5.6 yr in 7.5 s of video
+    curve_names = {"x": "population"}
 
 
 class ExponentialCheck(PopulationCheck):

@@ -26,6 +26,7 @@ x0 = 1 over 10 s. The state box (|x| <= 1) serves the soak and fuzz tests.
 import numpy as np
 
 from ..checkspec import CheckSpec
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..plant import OdePlant
 
@@ -55,6 +56,18 @@ class FirstOrder(OdePlant):
 
     def exact_step(self, x, u, h):
         return x * np.exp(self.params["a"] * h)
+
+
+class FirstOrderDrawSpec(DrawSpec):
+    """What the first-order animated plot draws (dynmodels.drawspec): drawing only."""
+
+    plant_class = FirstOrder
+    # Six time constants 1/|a| (6 s with a = -1): x decays to e^-6 ~ 0.25 % of x0, in real time.
+    video_seconds = 6.0 / abs(FirstOrder().params["a"])
+
+    def reference_lines(self, traj):
+        """The equilibrium x = 0 (attracting for a < 0)."""
+        return [("equilibrium x = 0", {"x": 0.0})]
 
 
 class FirstOrderCheck(CheckSpec):

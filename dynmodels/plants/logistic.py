@@ -33,6 +33,7 @@ is 1e-8 K, relative to K so that the check means the same for any carrying capac
 import numpy as np
 
 from ..checkspec import CheckResult
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -67,6 +68,21 @@ class Logistic(Population):
     def exact_step(self, x, u, h):
         r, K = self.params["r"], self.params["K"]
         return K * x / (x + (K - x) * np.exp(-r * h))
+
+
+class LogisticDrawSpec(DrawSpec):
+    """What the logistic animated plot draws (dynmodels.drawspec): drawing only."""
+
+    plant_class = Logistic
+    # Seven time constants 1/r (9.9 yr with the halibut's r): from K/4 the closed form is then within
+    # 3 e^-7 ~ 0.3 % of K.
+    video_seconds = round(7.0 / Logistic().params["r"], 1)
+    video_speed = 1.25  # 9.9 yr in 7.9 s of video
+    curve_names = {"x": "biomass"}
+
+    def reference_lines(self, traj):
+        """The carrying capacity K, where every positive run ends."""
+        return [(f"carrying capacity K = {self.plant.params['K']:g}", {"x": self.plant.params["K"]})]
 
 
 class LogisticCheck(PopulationCheck):

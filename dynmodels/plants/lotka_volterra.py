@@ -51,6 +51,7 @@ populations are >= 0).
 import numpy as np
 
 from ..checkspec import CheckResult
+from ..drawspec import DrawSpec
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -118,6 +119,22 @@ class LotkaVolterra(Population):
         # (default parameters), far below where an integrator in x would hold its sign.
         x1s, x2s = self.equilibrium()
         return np.array([x1s, 20 * x2s])
+
+
+class LotkaVolterraDrawSpec(DrawSpec):
+    """What the predator-prey animated plot draws (dynmodels.drawspec): drawing only."""
+
+    plant_class = LotkaVolterra
+    # 2.5 periods of the small cycles, 2 pi / sqrt(r1 r2) (18.1 with the defaults): the wide default orbit
+    # (period 8.0) closes twice.
+    video_seconds = round(2.5 * 2 * np.pi / np.sqrt(LotkaVolterra().params["r1"] * LotkaVolterra().params["r2"]), 2)
+    video_speed = 2.5  # 18.1 in 7.3 s of video
+    curve_names = {"x1": "prey", "x2": "predator"}
+
+    def reference_lines(self, traj):
+        """The centre (r2/e, r1/d) that every orbit circles."""
+        x1, x2 = self.plant.equilibrium()
+        return [(f"centre (r2/e, r1/d) = ({x1:.3g}, {x2:.3g})", {"x1": x1, "x2": x2})]
 
 
 class LotkaVolterraCheck(PopulationCheck):

@@ -57,6 +57,7 @@ swings 0.05 to 0.15 m^3/s with a 200 s period, never negative. The soak's random
 import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
+from ..drawspec import DrawSpec
 from ..errors import InputError, SimulationError
 from ..params import Param
 from ..plant import OdePlant
@@ -176,6 +177,38 @@ class TwoTank(OdePlant):
         (A1, A2), R1, R2 = self.areas, self.params["R1"], self.params["R2"]
         den = [A1 * A2 * R1 * R2, A1 * R1 + A1 * R2 + A2 * R2, 1.0]
         return control.tf([1.0], den, inputs=["q_i"], outputs=["q_o"], name=self.name)
+
+
+def _slow_rate(plant) -> float:
+    """|lambda| of the slow mode (1/s): 1/215 s with Table 1.3."""
+    return float(np.abs(np.linalg.eigvals(plant.matrices()[0])).min())
+
+
+class TwoTankDrawSpec(DrawSpec):
+    """What the two tanks' animated plot draws (dynmodels.drawspec): drawing only, read from the run."""
+
+    plant_class = TwoTank
+    # Five slow time constants (5 x 215 s with Table 1.3, to 25 s): the levels end within e^-5 ~ 0.7 % of where
+    # they settle, so the approach to steady state is seen whole.
+    video_seconds = float(np.ceil(5.0 / _slow_rate(TwoTank()) / 25.0) * 25.0)
+    video_speed = 150.0  # 1075 s in 7.2 s of video
+    curve_names = {"h1": "tank 1", "h2": "tank 2"}
+
+    def _inflow(self, traj) -> float:
+        return float(np.mean(traj.u[:, 0])) if len(traj.u) else 0.0
+
+    def reference_lines(self, traj):
+        """The steady state ((R1 + R2) q, R2 q) of the run's mean inflow q: a linear plant's periodic
+        response swings about the steady state of its input's mean, and under a constant q_i settles on it."""
+        q = self._inflow(traj)
+        held = len(traj.u) and float(np.ptp(traj.u[:, 0])) == 0.0
+        h1, h2 = self.plant.steady_state(q)
+        return [(f"steady state, {'' if held else 'mean '}q_i = {q:.3g} m^3/s", {"h1": h1, "h2": h2})]
+
+    def tanks(self, traj):
+        """Tank 1 feeds tank 2 through the valve R1; both drawn as high, a quarter above the highest level."""
+        top = 1.25 * max(float(traj.x.max()), *self.plant.steady_state(self._inflow(traj)))
+        return [("h1", top, "valve R1"), ("h2", top, "q_o = h2/R2")]
 
 
 class TwoTankCheck(CheckSpec):
