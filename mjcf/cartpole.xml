@@ -15,6 +15,14 @@
 
   <default>
     <geom contype="0" conaffinity="0" material="neutral"/>
+    <!-- the rail's distance marks, hung under it against the sky: one a metre, a longer one every 5 m
+         (the draw spec writes the metres under those) -->
+    <default class="tick">
+      <geom type="box" size="0.012 0.012 0.04" material="dark"/>
+      <default class="tick5">
+        <geom size="0.018 0.018 0.09"/>
+      </default>
+    </default>
   </default>
 
   <worldbody>
@@ -23,8 +31,54 @@
     <geom name="floor" type="plane" pos="0 0 -1.15" size="60 8 0.1" material="grid"/>
     <camera name="front" pos="0 -6 0" xyaxes="1 0 0 0 0 1"/>
     <camera name="track" mode="trackcom" pos="0 -3.2 0" xyaxes="1 0 0 0 0 1"/>
-    <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
+    <!-- the key light follows the cart and stick (their centre of mass), so the floor round the cart stays
+         lit and its shadows stay under it however far it drives (the gallery's run: x from 0 to 31 m) -->
+    <light name="key" mode="trackcom" pos="0 -6 4" dir="0 1 -0.6"/>
     <geom name="rail" type="capsule" fromto="-50 0 -0.1 50 0 -0.1" size="0.02" material="dark"/>
+    <!-- a mark every metre from -2 to 40 m, each from the rail's underside (z = -0.12) down -->
+    <geom name="tick-2" class="tick" pos="-2 0 -0.14"/>
+    <geom name="tick-1" class="tick" pos="-1 0 -0.14"/>
+    <geom name="tick0" class="tick5" pos="0 0 -0.19"/>
+    <geom name="tick1" class="tick" pos="1 0 -0.14"/>
+    <geom name="tick2" class="tick" pos="2 0 -0.14"/>
+    <geom name="tick3" class="tick" pos="3 0 -0.14"/>
+    <geom name="tick4" class="tick" pos="4 0 -0.14"/>
+    <geom name="tick5" class="tick5" pos="5 0 -0.19"/>
+    <geom name="tick6" class="tick" pos="6 0 -0.14"/>
+    <geom name="tick7" class="tick" pos="7 0 -0.14"/>
+    <geom name="tick8" class="tick" pos="8 0 -0.14"/>
+    <geom name="tick9" class="tick" pos="9 0 -0.14"/>
+    <geom name="tick10" class="tick5" pos="10 0 -0.19"/>
+    <geom name="tick11" class="tick" pos="11 0 -0.14"/>
+    <geom name="tick12" class="tick" pos="12 0 -0.14"/>
+    <geom name="tick13" class="tick" pos="13 0 -0.14"/>
+    <geom name="tick14" class="tick" pos="14 0 -0.14"/>
+    <geom name="tick15" class="tick5" pos="15 0 -0.19"/>
+    <geom name="tick16" class="tick" pos="16 0 -0.14"/>
+    <geom name="tick17" class="tick" pos="17 0 -0.14"/>
+    <geom name="tick18" class="tick" pos="18 0 -0.14"/>
+    <geom name="tick19" class="tick" pos="19 0 -0.14"/>
+    <geom name="tick20" class="tick5" pos="20 0 -0.19"/>
+    <geom name="tick21" class="tick" pos="21 0 -0.14"/>
+    <geom name="tick22" class="tick" pos="22 0 -0.14"/>
+    <geom name="tick23" class="tick" pos="23 0 -0.14"/>
+    <geom name="tick24" class="tick" pos="24 0 -0.14"/>
+    <geom name="tick25" class="tick5" pos="25 0 -0.19"/>
+    <geom name="tick26" class="tick" pos="26 0 -0.14"/>
+    <geom name="tick27" class="tick" pos="27 0 -0.14"/>
+    <geom name="tick28" class="tick" pos="28 0 -0.14"/>
+    <geom name="tick29" class="tick" pos="29 0 -0.14"/>
+    <geom name="tick30" class="tick5" pos="30 0 -0.19"/>
+    <geom name="tick31" class="tick" pos="31 0 -0.14"/>
+    <geom name="tick32" class="tick" pos="32 0 -0.14"/>
+    <geom name="tick33" class="tick" pos="33 0 -0.14"/>
+    <geom name="tick34" class="tick" pos="34 0 -0.14"/>
+    <geom name="tick35" class="tick5" pos="35 0 -0.19"/>
+    <geom name="tick36" class="tick" pos="36 0 -0.14"/>
+    <geom name="tick37" class="tick" pos="37 0 -0.14"/>
+    <geom name="tick38" class="tick" pos="38 0 -0.14"/>
+    <geom name="tick39" class="tick" pos="39 0 -0.14"/>
+    <geom name="tick40" class="tick5" pos="40 0 -0.19"/>
     <body name="cart">
       <joint name="slider" type="slide" axis="1 0 0" frictionloss="1"
              solreffriction="0.002 1" solimpfriction="0.99 0.99 0.001"/>

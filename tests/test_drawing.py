@@ -20,6 +20,7 @@ import dynmodels
 from dynmodels import InputError, checkspec, cli, drawspec, render, sim
 from dynmodels.plants import quarter_car as qc
 from dynmodels.plants import vehicle
+from dynmodels.plants.cartpole import SEGMENTS
 from dynmodels.suite.vehicle import LANE
 
 
@@ -106,9 +107,27 @@ def test_cartpole_force_acts_on_the_cart_along_the_track(x, theta, u):
     dr = drawspec.spec(p)
     d = _links_data(p, [x, theta], [u])  # qpos = (x, theta)
     (arrow,) = _arrows(dr.links(p.model, d))
-    _check_arrow(p, arrow, (x, dr.arrow_front, 0.0), (1.0, 0.0, 0.0), u, _full("cartpole")[0], dr.arrow_length)
+    # from the middle of the cart's face on the side it pushes towards, outward: outside the cart (issue 22)
+    half = p.model.geom_size[p.model.geom("cart").id][0]
+    _check_arrow(p, arrow, (x + np.sign(u) * half, dr.arrow_front, 0.0), (1.0, 0.0, 0.0), u, _full("cartpole")[0],
+                 dr.arrow_length)
     _pushes(p, d, "cart", arrow[0], arrow[1] - arrow[0], 0)
     _not_drawn(p, [x, theta])
+
+
+@pytest.mark.parametrize("x, shown", [(0.0, ["0"]), (10.3, ["10"]), (-1.2, ["0"]), (7.5, [])])
+def test_cartpole_rail_labels_its_metres_in_view(x, shown):
+    """The tracking camera's view (about 3.6 m of rail) shows the labels of the long marks (every 5 m) wholly
+    inside it, as seven-segment digits: as many rods as the digits' segments, right of their mark."""
+    p = dynmodels.load("cartpole")
+    dr = drawspec.spec(p)
+    d = _links_data(p, [x, 0.0], [0.0])
+    rods = [(a, b) for kind, a, b in dr.links(p.model, d) if kind != "arrow"]
+    assert len(rods) == sum(len(SEGMENTS[c]) for text in shown for c in text)
+    for text in shown:
+        mark = int(text)
+        near = [(a, b) for a, b in rods if mark < a[0] < mark + 1 and mark < b[0] < mark + 1]
+        assert len(near) == sum(len(SEGMENTS[c]) for c in text)
 
 
 @pytest.mark.parametrize("theta, r, T, F", [(0.5, 1.3, 120.0, -30.0), (2.5, 0.6, -150.0, 60.0)])

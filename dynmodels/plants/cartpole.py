@@ -147,6 +147,15 @@ class CartPole(MujocoPlant):
                              "state")
 
 
+# Seven-segment digits for the rail's metre labels (CartPoleDrawSpec.labels): each digit's lit segments,
+# a top, b top right, c bottom right, d bottom, e bottom left, f top left, g middle
+SEGMENTS = {"0": "abcdef", "1": "bc", "2": "abdeg", "3": "abcdg", "4": "bcfg", "5": "acdfg", "6": "acdefg",
+            "7": "abc", "8": "abcdefg", "9": "abcdfg", "-": "g"}
+# each segment's ends in a digit's cell, (across, up) in units of its width (1) and height (2)
+SEGMENT_ENDS = {"a": ((0, 2), (1, 2)), "b": ((1, 2), (1, 1)), "c": ((1, 1), (1, 0)), "d": ((0, 0), (1, 0)),
+                "e": ((0, 0), (0, 1)), "f": ((0, 1), (0, 2)), "g": ((0, 1), (1, 1))}
+
+
 class CartPoleDrawSpec(DrawSpec):
     """What the cart-pole's videos draw besides its geoms (dynmodels.drawspec): drawing only, read from the
     state; the physics is the MJCF's."""
@@ -155,15 +164,57 @@ class CartPoleDrawSpec(DrawSpec):
     video_camera = "track"  # videos: the cart drives metres away; this camera follows it
     link_radius = 0.05  # the arrow 2.5 cm wide, for a cart 0.4 m long
     arrow_length = 1.5  # m, the arrow at the check box's full u (20 N): inside the tracking camera's view
-    arrow_front = -0.13  # y of the arrow: on the cart's face towards the cameras (the cart's is at -0.1)
+    arrow_front = 0.0  # y of the arrow: the cart's middle plane, outside the cart, beside its leading face
+    label_every = 5  # metres between the rail's labelled marks (the MJCF's tick5 marks)
+    label_top = -0.14  # z of the labels' top: just under the rail, beside the long marks, against the sky
+    label_gap = 0.05  # m from a long mark to its label's left edge
+    digit_width = 0.065  # m; a digit is twice as high, its segments rods of digit_stroke
+    digit_stroke = 0.012
+    touching = (("cart", "rail"),)  # the cart rides its rail over the whole run
+    # the rail and its metre marks: 100 m and 43 marks, most of them out of the tracking camera's view
+    unframed = ("rail", *(f"tick{i}" for i in range(-2, 41)))
+    ghost_label = "stick"  # the stick's swing is where the book's model and MuJoCo's could part
 
     def links(self, model, data):
-        """The control force u on the cart ((1.62): along the track) as an arrow from the cart's centre,
-        towards +x for u > 0, ``arrow_length`` at the check box's full u, drawn on the cart's front face."""
+        """The control force u on the cart ((1.62): along the track) as an arrow from the middle of the
+        cart's face on the side it pushes towards (+x for u > 0), outward, ``arrow_length`` at the check box's
+        full u: outside the cart, so it never hides in it; and the rail's metre labels (``labels``)."""
         cart = data.body("cart").xpos
-        point = np.array([cart[0], self.arrow_front, cart[2]])
         u = data.ctrl[model.actuator("u").id]
-        return [self.input_arrow(point, (1.0, 0.0, 0.0), u, CartPoleCheck.input_box[0], self.arrow_length)]
+        half = model.geom_size[model.geom("cart").id][0]
+        point = np.array([cart[0] + np.sign(u) * half, self.arrow_front, cart[2]])
+        arrow = self.input_arrow(point, (1.0, 0.0, 0.0), u, CartPoleCheck.input_box[0], self.arrow_length)
+        return [arrow, *self.labels(model, data)]
+
+    def labels(self, model, data) -> list:
+        """The metres of the rail's long marks (every ``label_every`` m) as seven-segment digits of rods, in the
+        marks' plane (y = 0), right of each mark under the rail: only those wholly inside the video camera's
+        view (a 4:3 frame), so that the tracking camera shows the distance the cart has driven."""
+        cam = model.camera(self.video_camera).id
+        eye, right = data.cam_xpos[cam], data.cam_xmat[cam].reshape(3, 3)[:, 0]
+        forward = -data.cam_xmat[cam].reshape(3, 3)[:, 2]
+        half_width = np.tan(np.radians(model.cam_fovy[cam]) / 2) * 4 / 3  # per metre of depth
+        rgba = tuple(model.mat_rgba[model.material("dark").id])
+        kind = ("rod", self.digit_stroke, rgba)
+        w, gap = self.digit_width, 0.5 * self.digit_width
+        out = []
+        for mark in range(-2, 41):
+            if mark % self.label_every:
+                continue
+            text = str(mark)
+            span = len(text) * w + (len(text) - 1) * gap
+            left = mark + self.label_gap
+            ends = [np.array([left - self.digit_stroke, 0, self.label_top]),
+                    np.array([left + span + self.digit_stroke, 0, self.label_top])]
+            if any(abs((e - eye) @ right) > 0.98 * half_width * ((e - eye) @ forward) for e in ends):  # a margin
+                continue
+            for i, char in enumerate(text):
+                x0 = left + i * (w + gap)
+                for seg in SEGMENTS[char]:
+                    (a1, b1), (a2, b2) = SEGMENT_ENDS[seg]
+                    out.append((kind, np.array([x0 + a1 * w, 0.0, self.label_top - (2 - b1) * w]),
+                                np.array([x0 + a2 * w, 0.0, self.label_top - (2 - b2) * w])))
+        return out
 
 
 class CartPoleCheck(CheckSpec):
