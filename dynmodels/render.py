@@ -99,8 +99,8 @@ def label_scale(height: int) -> mujoco.mjtFontScale:
 
 
 FOG_RGBA = (0.62, 0.68, 0.76, 1.0)
-GHOST_ALPHA = 0.3  # the ghost's opacity: the MuJoCo body stays readable through it
-GHOST_TINT = np.array([0.55, 0.75, 1.0])  # a pale blue, whatever the body's own colour
+GHOST_ALPHA = 0.3  # the ghost geoms' opacity in a scene (frames draws them as an outline: outline_ghost)
+GHOST_RGBA = (0.16, 0.92, 0.35, GHOST_ALPHA)
 
 
 def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera=None, progress=None,
@@ -140,13 +140,14 @@ def frames(plant, x0=None, seconds=None, u=None, fps=30, size=(640, 480), camera
     progress : callable, optional
         Called as ``progress(done, total)`` after each frame (``progress_bar``).
     ghost : bool, default False
-        Draw a translucent second body (pale blue, ``GHOST_ALPHA``) driven by the book's ODE
-        (``plant.reference``: the design model, from the same x0 with the same inputs; a feedback ``u``
-        closes its own loop on it), MuJoCo's geometry over MuJoCo's run: the two coincide where the
-        book's model is the physics and part where it is not. MuJoCo plants only.
+        Draw a second body driven by the book's ODE (``plant.reference``: the design model, from the same
+        x0 with the same inputs; a feedback ``u`` closes its own loop on it) as a green outline over the
+        frame (``outline_ghost``), MuJoCo's geometry at the book's state: the outline runs round MuJoCo's
+        body where the book's model is the physics and parts from it where it is not; the draw spec's
+        ``ghost_label`` geom is labelled "book". MuJoCo plants only.
     overlay : bool, default True
-        Write the time, the book states and the inputs in the frame's corner (and which body is which
-        with a ghost).
+        Write the time, the book states and the inputs in the frame's corner (with a ghost, what the
+        outline is and the largest book-minus-MuJoCo difference), and the draw spec's legend.
     speed : float, optional
         Simulated seconds per second of video (0.1: slow motion x1/10); None: the plant's draw spec's
         ``video_speed``.
@@ -329,8 +330,14 @@ def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, ov
     decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
     out, n_frames = [], int(frame_count(seconds, fps, speed))
     with renderer:
+        label = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, drawing.ghost_label) if drawing.ghost_label else -1
         for shot in _shots(plant, *run, n_frames, fps, speed, renderer.scene, renderer._scene_option):
-            image = renderer.render().copy()
+            if shot.x_book is None:
+                image = renderer.render().copy()
+            else:
+                start, stop = shot.parts["ghost"]
+                renderer.scene.ngeom = start  # the body without its ghost, then the ghost's outline over it
+                image = outline_ghost(renderer, (start, stop), renderer.render().copy(), label if label >= 0 else None)
             if overlay:
                 image = draw_overlay(image, drawing, shot.t, shot.x, shot.u, shot.x_book, speed, decimals)
             out.append(image)
@@ -498,10 +505,11 @@ def free_coordinates(plant, x) -> np.ndarray:
 
 
 def add_ghost(drawing, m, gd, x, scene, option, d, free) -> None:
-    """Add the ghost of the book state ``x`` to the renderer's scene, as ``frames`` does with ``ghost``.
+    """Add the ghost of the book state ``x`` to a scene, as ``frames`` does with ``ghost`` (which then
+    draws them as an outline, ``outline_ghost``).
 
-    The moving geoms of ``m`` at the draw spec's ``ghost_state`` of ``x``, pale (tinted ``GHOST_TINT``) and
-    translucent (``GHOST_ALPHA``): mjv_addGeoms draws MuJoCo's own geometry, so the ghost is the same body.
+    The moving geoms of ``m`` at the draw spec's ``ghost_state`` of ``x``, green and translucent
+    (``GHOST_RGBA``), casting no shadow: mjv_addGeoms draws MuJoCo's own geometry, so the ghost is the same body.
     The positions the book state does not set (``free``) are MuJoCo's in ``d``: the ghost travels with the
     run.
 
@@ -531,19 +539,64 @@ def add_ghost(drawing, m, gd, x, scene, option, d, free) -> None:
                         int(mujoco.mjtCatBit.mjCAT_DYNAMIC), scene)
     for i in range(first, scene.ngeom):
         g = scene.geoms[i]
-        g.size[:] = 1.02 * np.asarray(g.size)  # a shell just outside the body: no z-fighting where they coincide
-        g.rgba[:3] = 0.5 * g.rgba[:3] + 0.5 * GHOST_TINT
-        g.rgba[3] = GHOST_ALPHA
-        g.emission = 0.2  # lit from within a little: a ghost, not a second solid body
+        g.rgba[:] = GHOST_RGBA
+        g.castshadow = False
+
+
+def outline_ghost(renderer, ghost: tuple[int, int], image: np.ndarray, label: int | None = None) -> np.ndarray:
+    """``image`` with the ghost drawn as an outline: its geoms (the renderer's scene's [start, stop) of
+    ``ghost``, after the frame was rendered without them) rendered alone as MuJoCo's segmentation image,
+    and every edge of it, the silhouette and the borders between its parts, drawn in ``GHOST_RGB`` over a
+    faint fill. A picture, not geometry in the scene: nothing of the ghost can z-fight the body, and
+    where the two agree the outline runs round the body's own silhouette. ``label``: the id of the model
+    geom by whose ghost ``GHOST_LABEL`` is written. The scene is left with the body hidden: refill it
+    (``mjv_updateScene``) before the next frame."""
+    scene = renderer.scene
+    start, stop = ghost
+    for j in range(start):  # the ghost alone: its outline is drawn whole, in front of the body too
+        scene.geoms[j].type = int(mujoco.mjtGeom.mjGEOM_NONE)
+    scene.ngeom = stop
+    renderer.enable_segmentation_rendering()
+    try:
+        ids = renderer.render()[..., 0]
+    finally:
+        renderer.disable_segmentation_rendering()
+    inside = ids >= 0
+    edge = np.zeros_like(inside)
+    for a, b in (((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
+                 ((slice(1, None), slice(None)), (slice(None, -1), slice(None)))):
+        step = (ids[a] != ids[b]) & (inside[a] | inside[b])
+        edge[a] |= step
+        edge[b] |= step
+    for _ in range(max(1, round(image.shape[0] / 240)) - 1):  # 2 pixels wide at 480, 3 at 720
+        edge[1:] |= edge[:-1]
+        edge[:, 1:] |= edge[:, :-1]
+    out = image.astype(np.float32)
+    out[inside] = (1 - GHOST_FILL) * out[inside] + GHOST_FILL * np.asarray(GHOST_RGB, np.float32)
+    out[edge] = GHOST_RGB
+    out = out.astype(np.uint8)
+    if label is not None and (ids == label).any():
+        rows, cols = np.nonzero(ids == label)
+        out = _label(out, GHOST_LABEL, (int(cols.max()) + 4, int(rows.min())), GHOST_RGB)
+    return out
+
+
+GHOST_RGB = (40, 235, 90)  # green: no part of any model is, so the ghost is never a body's own colour
+GHOST_FILL = 0.12  # the ghost's faint fill inside its outline: a second body where the two part
+GHOST_LABEL = "book"
 
 
 def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
-    """A frame with ``frames``' overlay: the time, the speed, the states and the inputs in a box.
+    """A frame with ``frames``' overlay: the time, the speed, the states and the inputs in a box, and the
+    draw spec's legend in another.
 
-    The box, translucent white in the top-left corner (Pillow), holds the plant's name and the time
-    (``decimals`` places), the speed when it is not real time (``speed_label``), the book states
-    (MuJoCo's, and the book ODE's ``x_book`` with a ghost), the inputs held over the step, and the draw
-    spec's ``video_notes``.
+    The box, translucent white in the top-left corner (Pillow, its text 1/28 of the frame's height:
+    readable at 640x480 on a projector), holds the plant's name and the time (``decimals`` places), the
+    speed when it is not real time (``speed_label``), the book states and the inputs held over the step to
+    three significant figures with their units (the plant's ``conventions``), with a ghost what its outline
+    is and the largest difference between the book ODE's state ``x_book`` and MuJoCo's, then the draw
+    spec's ``video_notes``. The draw spec's ``legend`` (what its colours mean) is a second box, of colour
+    swatches, in the bottom-left corner.
 
     Parameters
     ----------
@@ -577,37 +630,82 @@ def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
     True
     """
     plant = drawing.plant
-    lines = [f"{plant.name}   t = {t:{decimals + 4}.{decimals}f} s"] + ([speed_label(speed)] if speed != 1 else [])
-    lines += [f"{n} = {v: .3g}" + (f"   (book {b: .3g})" if x_book is not None else "")
-              for n, v, b in zip(plant.states, x, x_book if x_book is not None else x)]
-    lines += [f"{n} = {v: .3g}  (input)" for n, v in zip(plant.inputs, u)]
+    lines = [f"{plant.name}   t = {t:.{decimals}f} s"] + ([speed_label(speed)] if speed != 1 else [])
+    lines += [f"{n} = {v:.3g}{_unit(plant, n)}" for n, v in zip(plant.states, x)]
+    lines += [f"{n} = {v:.3g}{_unit(plant, n)}  (input)" for n, v in zip(plant.inputs, u)]
     if x_book is not None:
-        lines.append("solid: MuJoCo   pale: the book's ODE")
+        lines += [("green outline: the book's ODE", GHOST_RGB), difference_line(plant, x, x_book)]
     lines += drawing.video_notes()
-    return _text_box(image, lines)
+    framed = _text_box(image, lines)
+    legend = drawing.legend()
+    return _text_box(framed, [(label, tuple(round(255 * c) for c in rgb)) for label, rgb in legend],
+                     bottom=True) if legend else framed
 
 
-def _text_box(image, lines, right=False):
-    """The frame with ``lines`` of text in a translucent white box in its top-left corner (``right``: its
-    top-right corner, free in an animated plot), the text 1/34 of the frame's height (Pillow)."""
-    from PIL import Image, ImageDraw, ImageFont
+def _unit(plant, name: str) -> str:
+    unit = plant.conventions.get(name, ("",))[0] if plant.conventions else ""
+    return f" {unit}" if unit and unit != "-" else ""
 
-    height = image.shape[0]
-    size = max(10, round(height / 34))
+
+def difference_line(plant, x, x_book) -> str:
+    """The overlay's line on how far the book's ODE is from MuJoCo at this frame: the state where the two
+    differ most, relative to the state's size (at least 1 in its unit), and by how much."""
+    x, x_book = np.asarray(x, float), np.asarray(x_book, float)
+    gap = np.abs(x_book - x)
+    worst = int(np.argmax(gap / np.maximum(1.0, np.abs(x))))
+    name = plant.states[worst]
+    return f"book - MuJoCo: {x_book[worst] - x[worst]:+.1e}{_unit(plant, name)} in {name}"
+
+
+def _font(height: int):
+    from PIL import ImageFont
+
+    size = max(10, round(height / 28))
     try:
-        font = ImageFont.load_default(size=size)
+        return ImageFont.load_default(size=size), size
     except TypeError:  # Pillow < 10.1: one bitmap size
-        font = ImageFont.load_default()
+        return ImageFont.load_default(), size
+
+
+def _label(image, text: str, at: tuple[int, int], rgb) -> np.ndarray:
+    """``image`` with ``text`` written at the pixel ``at`` (its top-left corner, kept inside the frame) in
+    ``rgb``, outlined in black so that it reads on the sky and on the floor alike."""
+    from PIL import Image, ImageDraw
+
+    frame = Image.fromarray(image)
+    draw = ImageDraw.Draw(frame)
+    font, size = _font(image.shape[0])
+    w = draw.textlength(text, font=font)
+    x = int(min(max(at[0], 0), image.shape[1] - w - 2))
+    y = int(min(max(at[1], 0), image.shape[0] - size - 4))
+    draw.text((x, y), text, font=font, fill=tuple(rgb), stroke_width=max(1, size // 9), stroke_fill=(0, 0, 0))
+    return np.asarray(frame)
+
+
+def _text_box(image, lines, right=False, bottom=False):
+    """The frame with ``lines`` of text in a translucent white box in its top-left corner (``right``: its
+    top-right corner, free in an animated plot; ``bottom``: a bottom corner), the text 1/28 of the
+    frame's height (Pillow). A line given as (text, rgb) has a swatch of that colour before it."""
+    from PIL import Image, ImageDraw
+
     frame = Image.fromarray(image).convert("RGBA")
     layer = Image.new("RGBA", frame.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
+    font, size = _font(image.shape[0])
     pad, step = size // 2, round(size * 1.25)
-    width = max(draw.textlength(line, font=font) for line in lines)
-    box_w, box_h = width + 2 * pad, len(lines) * step + 2 * pad
-    x0, y0 = (frame.size[0] - box_w if right else 0), 0
-    draw.rectangle([x0, y0, x0 + box_w, y0 + box_h], fill=(255, 255, 255, 170))
-    for i, line in enumerate(lines):
-        draw.text((x0 + pad, y0 + pad + i * step), line, font=font, fill=(20, 20, 20, 255))
+    items = [(line, None) if isinstance(line, str) else (line[0], tuple(line[1])) for line in lines]
+    indent = [round(1.4 * size) if rgb else 0 for _, rgb in items]
+    width = max(draw.textlength(text, font=font) + ind for (text, _), ind in zip(items, indent))
+    box_w, box_h = width + 2 * pad, len(items) * step + 2 * pad
+    x0 = frame.size[0] - box_w if right else 0
+    y0 = frame.size[1] - box_h if bottom else 0
+    draw.rectangle([x0, y0, x0 + box_w, y0 + box_h], fill=(255, 255, 255, 185))
+    for i, ((text, rgb), ind) in enumerate(zip(items, indent)):
+        top = y0 + pad + i * step
+        if rgb:
+            draw.rectangle([x0 + pad, top + 0.15 * size, x0 + pad + size, top + 1.1 * size], fill=rgb + (255,),
+                           outline=(40, 40, 40, 255))
+        draw.text((x0 + pad + ind, top), text, font=font, fill=(20, 20, 20, 255))
     return np.asarray(Image.alpha_composite(frame, layer).convert("RGB"))
 
 
@@ -704,7 +802,7 @@ def video(plant, path, x0=None, u=None, t_final=None, fps=30, size=(640, 480), c
     camera : str, optional
         A named camera of the MuJoCo model; None: the plant's draw spec's ``video_camera``.
     ghost : bool, default False
-        Draw the book's ODE as a translucent second body (MuJoCo plants; see ``frames``).
+        Draw the book's ODE as a second body, outlined in green (MuJoCo plants; see ``frames``).
     overlay : bool, default True
         Write the time, the states and the inputs in the frame's corner.
     speed : float, optional
