@@ -86,7 +86,7 @@ def media(name: str, info: dict) -> list[str]:
         out += [f'<video src="../renders/{video.name}"{attrs} controls muted loop playsinline preload="auto" '
                 f'style="max-width: 100%"></video>', "",
                 f"The default run as `dynmodels tour` renders it (`renders/{video.name}`): "
-                + ("the book's ODE as a pale ghost over MuJoCo's body, " if info["kind"] == "mujoco" else
+                + ("the book's ODE as a green outline over MuJoCo's body, " if info["kind"] == "mujoco" else
                    "an animated plot of the run, ") + "the time, states and inputs in the corner.", ""]
     else:
         out += [f"No video in the gallery yet: `dynmodels tour --plants {name}` renders one.", ""]

@@ -718,7 +718,7 @@ def _add_render(command) -> None:
     p.add_argument("--camera", help="a camera of the model (default: its first; `dynmodels info NAME` lists them)")
     p.add_argument("--x0", help="initial state, comma-separated, book order (default: the plant's check state)")
     p.add_argument("--ghost", action="store_true", help="draw the book's ODE from the same start and inputs as a "
-                   "translucent second body over MuJoCo's (MuJoCo plants)")
+                   "second body, outlined in green over MuJoCo's (MuJoCo plants)")
     p.add_argument("--no-overlay", action="store_true", help="no text (time, states, inputs) in the frame")
     _add_out(p, "output .mp4 or .gif (written whole or not at all)", required=True)
     p.set_defaults(run=cmd_render)

@@ -54,8 +54,9 @@ class DrawSpec:
         Pairs of geom names that must not pass through each other (the quarter car's wheel and road):
         they overlap by at most ``TOUCH_TOLERANCE``.
     unframed : tuple of str
-        Geoms a video may cut at the frame's edge (a road or rail longer than the view); every other geom,
-        planes aside, and every drawn link stays inside the frame at every frame of the gallery's run.
+        Geoms a video may cut at the frame's edge (a road or rail longer than the view), by name or shell
+        pattern ("dash_*"); every other geom, planes aside, every drawn link and the ghost stay inside the
+        frame at every frame of the gallery's run.
     ghost_label : str or None
         The geom on which a ghost video writes its labels (the MuJoCo body's, and the book ghost's): the
         part where the eye looks for a difference. None: no labels in the scene.

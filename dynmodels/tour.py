@@ -32,7 +32,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     rewritten after each plant, so it always lists the files as they are). Everything is checked before
     any work: the names (UnknownPlantError with the closest), the video arguments, the folder, and the
     page to merge into. Progress goes to ``stream`` (default: sys.stderr). ``ghost``: the MuJoCo videos
-    carry the book's ODE as a translucent second body (dynmodels.render.frames). Each video plays at its
+    carry the book's ODE as a second body outlined in green (dynmodels.render.frames). Each video plays at its
     draw spec's ``video_speed`` (the stepper's 0.1: its 0.5 s run in slow motion, 5 s at ``fps``)."""
     stream = sys.stderr if stream is None else stream
     merge = plants is not None
