@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import plot
+from dynmodels import checkspec, cli, plot, render, tour
 
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -159,6 +159,175 @@ def test_animate_is_deterministic():
     a = plot.animate(plant, t_final=1.0, fps=4, size=(160, 120))
     b = plot.animate(plant, t_final=1.0, fps=4, size=(160, 120))
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
+# --- the gallery's plot videos (issue 22): their span, names, references, legend, tanks -------------
+SCIPY_PLANTS = [n for n in dynmodels.names() if not issubclass(dynmodels.plants.plant_class(n), dynmodels.MujocoPlant)]
+
+
+def _video_run(name):
+    """The run a plant's gallery video plots (``dynmodels tour``): the check's x0 and input over the video's span."""
+    plant = dynmodels.load(name)
+    span = tour.video_length(plant, cli.TOUR_T_FINAL)
+    cs = checkspec.spec(plant)
+    u = cs.input(plant.grid(span)) if plant.inputs else None
+    return plant, span, plant.simulate(x0=cs.x0(), t_final=span, u=u)
+
+
+def _dynamics_covered(plant, span, run):
+    """What each video must show, from the plant's parameters: (measured, bound) pairs, each measured <= bound."""
+    p, x, name = plant.params, run.x, plant.name
+    if name == "two_tank":  # five slow time constants: a constant inflow would be within 1 % of its steady state
+        slow = np.abs(np.linalg.eigvals(plant.matrices()[0])).min()
+        held = plant.simulate(x0=[0.0, 0.0], t_final=span, u=[0.1])
+        return [(5.0 / slow, span), (float(np.max(np.abs(held.x[-1] / plant.steady_state(0.1) - 1))), 0.01)]
+    if name == "cascaded_tanks":  # several time constants 2 sqrt(h)/c, and the upper tank reaches its rim
+        slow = max(2 * np.sqrt(run.x[0, 0]) / p["c1"], 2 * np.sqrt(run.x[0, 1]) / p["c2"])
+        return [(6 * slow, span), (p["h1_max"] - float(x[:, 0].max()), 0.0)]
+    if name == "lotka_volterra":  # two whole orbits: the state comes back to x0 twice (it is periodic)
+        back = run.t[(np.linalg.norm(x - x[0], axis=1) < 1e-2) & (run.t > 1.0)]
+        cycles = 1 + int(np.sum(np.diff(back) > 1.0)) if len(back) else 0
+        return [(2, cycles), (2 * np.pi / np.sqrt(p["r1"] * p["r2"]), span)]
+    if name == "competing_species":  # within 2 % of the way from x0 to the coexistence equilibrium
+        xs = plant.coexistence()
+        return [(float(np.linalg.norm(x[-1] - xs) / np.linalg.norm(x[0] - xs)), 0.02)]
+    if name == "logistic":  # within 0.5 % of K
+        return [(abs(float(x[-1, 0]) / p["K"] - 1), 0.005)]
+    if name == "exponential":  # at least four time constants 1/r: e^4 growth, less rounding
+        return [(np.exp(4.0) * 0.999, float(x[-1, 0] / x[0, 0]))]
+    if name == "first_order":  # decays to below e^-5 of x0
+        return [(abs(float(x[-1, 0] / x[0, 0])), np.exp(-5.0))]
+    raise AssertionError(f"{name}: a scipy plant whose gallery video no test sizes; add its case here")
+
+
+@pytest.mark.parametrize("name", SCIPY_PLANTS)
+def test_a_plot_video_spans_its_dynamics(name):
+    plant, span, run = _video_run(name)
+    speed = render.video_speed(plant)
+    frames = render.frame_count(span, 30, speed)
+    assert 5.0 <= span / speed <= 10.0, f"{name}: plays {span / speed:.3g} s at 30 fps"
+    assert frames <= plot.MAX_FRAMES
+    assert len(run.t) >= max(frames, 250), f"{name}: {len(run.t)} samples for {frames:g} frames"  # a smooth curve
+    for measured, bound in _dynamics_covered(plant, span, run):
+        assert measured <= bound, f"{name}: {measured:.6g} > {bound:.6g}"
+    # a plant without video_seconds keeps the tour's cap; the video_seconds ignore it
+    assert tour.video_length(dynmodels.load("pendulum"), 1.5) == 1.5
+    assert tour.video_length(type(plant), 1.0) == pytest.approx(span)
+
+
+def _figure(name, t_final, size=(640, 480)):
+    plant = dynmodels.load(name)
+    cs = checkspec.spec(plant)
+    u = cs.input(plant.grid(t_final)) if plant.inputs else None
+    traj = plant.simulate(x0=cs.x0(), t_final=t_final, u=u)
+    drawn = np.arange(len(traj.t))
+    canvas, artists = plot.animation_figure(plant, traj, plot._phase(plant, traj), drawn, *size)
+    canvas.draw()
+    return plant, traj, canvas.figure, artists
+
+
+def _flat_lines(ax):
+    """{y: line} of the horizontal lines of ``ax`` (axhline: two points at one height)."""
+    return {float(ln.get_ydata()[0]): ln for ln in ax.get_lines()
+            if len(ln.get_ydata()) == 2 and ln.get_ydata()[0] == ln.get_ydata()[1]}
+
+
+@pytest.mark.parametrize("name, t_final", [("lotka_volterra", 18.14), ("two_tank", 1075.0), ("logistic", 9.9),
+                                           ("competing_species", 34.2), ("cascaded_tanks", 1144.0)])
+def test_a_plot_videos_curves_are_named_with_reference_lines_and_a_legend_off_the_data(name, t_final):
+    plant, traj, fig, artists = _figure(name, t_final)
+    refs = dynmodels.drawspec.spec(plant).reference_lines(traj)
+    n = len(plant.states)
+    state_axes, phase = fig.axes[:n], fig.axes[n]
+    names = dynmodels.drawspec.spec(plant).curve_names
+    for i, (ax, state) in enumerate(zip(state_axes, plant.states)):
+        unit = plant.conventions[state][0]
+        assert ax.get_ylabel() == f"{names[state]} {state}" + ("" if unit == "1" else f" ({unit})")
+        lo, hi = ax.get_ylim()  # its own scale (nothing flattened against zero): the state spans most of it
+        assert (traj.x[:, i].max() - traj.x[:, i].min()) / (hi - lo) > 0.6
+        for _, values in refs:  # a dashed line at each reference value of this state, inside the axes
+            if state in values:
+                y, line = min(_flat_lines(ax).items(), key=lambda kv: abs(kv[0] - values[state]))
+                assert y == pytest.approx(values[state], abs=1e-12) and line.get_linestyle() == "--"
+                assert lo < values[state] < hi
+    points = [(float(ln.get_xdata()[0]), float(ln.get_ydata()[0])) for ln in phase.get_lines()
+              if ln.get_marker() == "X"]
+    expected = [(v[plant.states[0]], v[plant.states[1]]) for _, v in refs if n == 2 and len(v) == 2]
+    np.testing.assert_allclose(np.reshape(points, (-1, 2)), np.reshape(expected, (-1, 2)), rtol=1e-12)
+    # the legend names every reference and lies outside every axes (no curve passes under it)
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == [label for label, _ in refs]
+    box = legend.get_window_extent()
+    for ax in fig.axes:
+        assert not box.overlaps(ax.get_window_extent()), f"{name}: the legend overlaps {ax}"
+    assert box.y0 >= 0 and box.x0 >= 0 and box.x1 <= fig.bbox.x1
+
+
+def test_the_reference_values_are_the_plants_equilibria():
+    lv = dynmodels.load("lotka_volterra")
+    p = lv.params
+    (_, centre), = dynmodels.drawspec.spec(lv).reference_lines(None)
+    assert centre == {"x1": p["r2"] / p["e"], "x2": p["r1"] / p["d"]} == {"x1": 3.0, "x2": 2.0}
+    logistic = dynmodels.load("logistic")
+    assert dynmodels.drawspec.spec(logistic).reference_lines(None)[0][1] == {"x": 80.5}
+    # competing species: coexistence (0.5, 0.5) where it is stable; without it, the winner's level
+    cs = dynmodels.load("competing_species")
+    assert dynmodels.drawspec.spec(cs).reference_lines(None)[0][1] == pytest.approx({"x1": 0.5, "x2": 0.5})
+    strong = dynmodels.load("competing_species", a2=2.0)  # c1 c2 = 1 < a1 a2 = 2: no stable coexistence
+    run = strong.simulate(t_final=40.0)
+    (label, winner), = dynmodels.drawspec.spec(strong).reference_lines(run)
+    assert np.abs(run.x[-1] - [winner["x1"], winner["x2"]]).max() < 1e-3, label
+    # the tanks: the steady state of the sinusoid's middle, 0.1 m^3/s, is ((R1 + R2) q, R2 q) = (3, 2) m
+    tank = dynmodels.load("two_tank")
+    _, _, run = _video_run("two_tank")
+    (label, steady), = dynmodels.drawspec.spec(tank).reference_lines(run)
+    assert steady == pytest.approx({"h1": 3.0, "h2": 2.0}) and "0.1 m^3/s" in label
+    # the video's last 200 s (one period of the pump) swing about it: their mean within 1.5 % of it
+    late = run.x[run.t >= run.t[-1] - 200.0]
+    assert np.abs(late.mean(axis=0) / [3.0, 2.0] - 1).max() < 0.015
+    held = tank.simulate(t_final=10.0, u=[0.05])
+    assert dynmodels.drawspec.spec(tank).reference_lines(held)[0][0] == "steady state, q_i = 0.05 m^3/s"
+
+
+@pytest.mark.parametrize("name", ["two_tank", "cascaded_tanks"])
+def test_the_tanks_fill_with_their_levels(name):
+    plant = dynmodels.load(name)
+    cs = checkspec.spec(plant)
+    t_final = 400.0
+    frames = plot.animate(plant, x0=cs.x0(), t_final=t_final, u=cs.input(plant.grid(t_final)), fps=0.02,
+                          size=(320, 240))
+    assert len(frames) == 9
+    _, traj, fig, artists = _figure(name, t_final, (320, 240))
+    assert len(fig.axes) == 4 and not fig.axes[3].axison  # the tank panel, a drawing
+    tanks = dynmodels.drawspec.spec(plant).tanks(traj)
+    assert [t[0] for t in tanks] == ["h1", "h2"] and len(artists.water) == 2
+    plot._blit(fig.canvas, artists, traj, plot._phase(plant, traj)[:2], np.arange(len(traj.t)),
+               np.array([len(traj.t) - 1]), np.array([t_final]), (320, 240))
+    for rect, (state, top, _) in zip(artists.water, tanks):
+        level = traj[state][-1]
+        assert rect.get_height() == pytest.approx(plot.TANK_HEIGHT * min(level / top, 1.0))
+        assert 0 < rect.get_height() <= plot.TANK_HEIGHT
+    assert [t.get_text().split(" = ")[0] for t in artists.levels] == ["h1", "h2"]
+    assert artists.inflow.get_text().startswith(f"{plant.inputs[0]} = ")
+    # the tanks' panel lies beside the curves, not over them
+    assert not fig.axes[3].get_window_extent().overlaps(fig.axes[2].get_window_extent())
+
+
+def test_plot_text_scales_with_the_frame():
+    assert plot.font_scale(640, 480) == 1.0 and plot.font_scale(1280, 720) == 1.5
+    sizes = {}
+    for size in ((640, 480), (1280, 720)):
+        _, _, fig, artists = _figure("lotka_volterra", 2.0, size)
+        title = next(t for t in fig.texts if t.get_text().startswith("lotka_volterra"))
+        sizes[size] = (title.get_fontsize(), fig.axes[0].yaxis.label.get_fontsize(), artists.clock.get_fontsize())
+        # every text inside the frame
+        for text in [*fig.texts, *(ax.yaxis.label for ax in fig.axes), *(ax.xaxis.label for ax in fig.axes)]:
+            box = text.get_window_extent()
+            assert box.x0 >= 0 and box.y0 >= 0 and box.x1 <= size[0] and box.y1 <= size[1], text.get_text()
+    assert np.allclose(np.array(sizes[(1280, 720)]) / sizes[(640, 480)], 1.5)
+    assert sizes[(640, 480)][1] >= 10  # points: 14.6 px at 100 dpi, 1/33 of the frame's height
+    frames = plot.animate(dynmodels.load("lotka_volterra"), t_final=1.0, fps=2, size=(1280, 720))
+    assert len(frames) == 3 and frames[0].shape == (720, 1280, 3)
 
 
 # --- bad input --------------------------------------------------------------------------------------

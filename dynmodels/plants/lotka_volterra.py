@@ -121,13 +121,18 @@ class LotkaVolterra(Population):
         return np.array([x1s, 20 * x2s])
 
 
+def _small_cycle(plant) -> float:
+    """The period 2 pi / sqrt(r1 r2) of the small cycles about the centre (7.26 with the defaults)."""
+    return float(2 * np.pi / np.sqrt(plant.params["r1"] * plant.params["r2"]))
+
+
 class LotkaVolterraDrawSpec(DrawSpec):
     """What the predator-prey animated plot draws (dynmodels.drawspec): drawing only."""
 
     plant_class = LotkaVolterra
     # 2.5 periods of the small cycles, 2 pi / sqrt(r1 r2) (18.1 with the defaults): the wide default orbit
     # (period 8.0) closes twice.
-    video_seconds = round(2.5 * 2 * np.pi / np.sqrt(LotkaVolterra().params["r1"] * LotkaVolterra().params["r2"]), 2)
+    video_seconds = float(np.ceil(2.5 * _small_cycle(LotkaVolterra()) * 100) / 100)  # to 0.01, up
     video_speed = 2.5  # 18.1 in 7.3 s of video
     curve_names = {"x1": "prey", "x2": "predator"}
 

@@ -195,15 +195,17 @@ class TwoTankDrawSpec(DrawSpec):
     curve_names = {"h1": "tank 1", "h2": "tank 2"}
 
     def _inflow(self, traj) -> float:
-        return float(np.mean(traj.u[:, 0])) if len(traj.u) else 0.0
+        """The inflow the levels settle about: the middle of the input's swing (the check's sinusoid: its mean,
+        0.1 m^3/s, which a mean over a run of 5.4 periods would miss by 2 %); a held inflow itself."""
+        return float(np.min(traj.u[:, 0]) + np.max(traj.u[:, 0])) / 2 if len(traj.u) else 0.0
 
     def reference_lines(self, traj):
-        """The steady state ((R1 + R2) q, R2 q) of the run's mean inflow q: a linear plant's periodic
-        response swings about the steady state of its input's mean, and under a constant q_i settles on it."""
+        """The steady state ((R1 + R2) q, R2 q) of that inflow q: a linear plant's periodic response to a
+        sinusoid swings about the steady state of its mean, and under a constant q_i settles on it."""
         q = self._inflow(traj)
         held = len(traj.u) and float(np.ptp(traj.u[:, 0])) == 0.0
         h1, h2 = self.plant.steady_state(q)
-        return [(f"steady state, {'' if held else 'mean '}q_i = {q:.3g} m^3/s", {"h1": h1, "h2": h2})]
+        return [(f"steady state, q_i = {q:.3g} m^3/s{'' if held else ' (mid-swing)'}", {"h1": h1, "h2": h2})]
 
     def tanks(self, traj):
         """Tank 1 feeds tank 2 through the valve R1; both drawn as high, a quarter above the highest level."""
