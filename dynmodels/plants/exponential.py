@@ -71,9 +71,8 @@ class ExponentialDrawSpec(DrawSpec):
     """What the exponential animated plot draws (dynmodels.drawspec): drawing only."""
 
     plant_class = Exponential
-    # Four time constants 1/r (5.7 yr with the default r): x grows e^4 ~ 55 times.
+    # Four time constants 1/r (5.7 yr with the default r, a year a second): x grows e^4 ~ 55 times.
     video_seconds = float(np.ceil(4.0 / Exponential().params["r"] * 10) / 10)  # to 0.1 yr, up
-    video_speed = 0.75  # 5.7 yr in 7.6 s of video
     curve_names = {"x": "population"}
 
 
