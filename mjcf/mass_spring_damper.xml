@@ -15,7 +15,9 @@
 
   <worldbody>
     <geom name="ground" type="plane" pos="0 0 -0.13" size="3 3 0.1" material="grid"/>
-    <camera name="side" pos="0 -2.5 0.3" xyaxes="1 0 0 0 0.1 1"/>
+    <!-- side (the videos'): 1.8 m out, centred between the wall and the mass's travel (-0.25 to 0.27 m in
+         the gallery's run): the wall, spring, damper, mass and force arrow fill the frame -->
+    <camera name="side" pos="-0.15 -1.8 0.25" xyaxes="1 0 0 0 0.1 1"/>
     <camera name="close" pos="0 -1.2 0.3" xyaxes="1 0 0 0 0.2 1"/>
     <light name="key" pos="0 -3 2" dir="0 1 -0.6"/>
     <geom name="wall" type="box" pos="-0.8 0 0.1" size="0.02 0.3 0.3" material="ground"/>

@@ -172,7 +172,7 @@ class CartPoleDrawSpec(DrawSpec):
     digit_stroke = 0.012
     touching = (("cart", "rail"),)  # the cart rides its rail over the whole run
     # the rail and its metre marks: 100 m and 43 marks, most of them out of the tracking camera's view
-    unframed = ("rail", *(f"tick{i}" for i in range(-2, 41)))
+    unframed = ("rail", "tick*")
     ghost_label = "stick"  # the stick's swing is where the book's model and MuJoCo's could part
 
     def links(self, model, data):

@@ -90,6 +90,9 @@ class MassSpringDamperDrawSpec(DrawSpec):
     plant_class = MassSpringDamper
     arrow_length = 0.5  # m, the arrow at the check box's full F (50 N), which holds the mass 0.5 m out
     arrow_front = -0.13  # y of the arrow: on the mass's face towards the cameras (the mass's is at -0.1)
+    touching = (("mass", "floor"),)  # the mass slides on its floor
+    unframed = ("floor",)  # the floor the mass slides on: longer than the close view
+    ghost_label = "mass"
 
     def links(self, model, data):
         """The spring K and the damper B from the wall's face to the mass's (drawn; the joint is the physics),

@@ -5,8 +5,9 @@
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.22 0.26 0.3" rgb2="0.28 0.32 0.36"
              width="512" height="512" mark="edge" markrgb="0.4 0.45 0.5"/>
-    <!-- the floor or road plane of every model: the checker tinted by the neutral colour -->
-    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.1"
+    <!-- the floor or road plane of every model: the checker tinted by the neutral colour, matt
+         (at 0.1 it mirrored the springs, walls and ladders standing on it, and 0.03 still did): no mirror -->
+    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0"
               rgba="0.7 0.7 0.75 1"/>
     <!-- every part without a role of its own: each model's default geom material -->
     <material name="neutral" rgba="0.7 0.7 0.75 1"/>
