@@ -89,15 +89,6 @@ def run_seconds(plant, seconds: float) -> float:
     return max(1, round(float(seconds) / plant.dt)) * plant.dt
 
 
-def label_scale(height: int) -> mujoco.mjtFontScale:
-    """The font of the labels MuJoCo writes into the scene (the ghost's): 150 % up to 480 pixels high,
-    then in proportion, so a label is the same share of a 720-pixel frame."""
-    for scale in (150, 200, 250, 300):
-        if height <= 480 * scale / 150:
-            return mujoco.mjtFontScale(scale)
-    return mujoco.mjtFontScale.mjFONTSCALE_300
-
-
 FOG_RGBA = (0.62, 0.68, 0.76, 1.0)
 GHOST_ALPHA = 0.3  # the ghost geoms' opacity in a scene (frames draws them as an outline: outline_ghost)
 GHOST_RGBA = (0.16, 0.92, 0.35, GHOST_ALPHA)
@@ -323,7 +314,7 @@ def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, ov
     run = _prepare_run(plant, x0, seconds, u, camera, ghost)
     drawing, m = run[0], run[1]
     try:
-        renderer = mujoco.Renderer(m, height, width, max_geom=MAX_GEOM, font_scale=label_scale(height))
+        renderer = mujoco.Renderer(m, height, width, max_geom=MAX_GEOM)
     except Exception as err:  # the GL backends raise their own types
         raise _gl_error(err) from err
     # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2

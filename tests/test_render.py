@@ -386,3 +386,84 @@ def test_a_subclass_draws_as_its_plant():
     drawing = drawspec.spec(LongPendulum(l=3.0))
     assert type(drawing).__name__ == "PendulumDrawSpec" and drawing.plant.params["l"] == 3.0
     assert render.video_speed(LongPendulum) == 1.0
+
+
+def _outline_on_edges(plant, x0, seconds, u, size=(640, 480)) -> float:
+    """The share of the ghost's outline pixels (exactly ``GHOST_RGB``, overlay off, at the run's end)
+    within 2 pixels of an edge of MuJoCo's moving body (the silhouette and the borders between its geoms,
+    from MuJoCo's segmentation image of the same scene)."""
+    *_, shot = render.shots(plant, x0=x0, seconds=seconds, u=u)
+    m = shot.model
+    with mujoco.Renderer(m, size[1], size[0]) as r:
+        r.enable_segmentation_rendering()
+        cam = mujoco.MjvCamera()
+        cam.type, cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, render._camera_id(
+            m, plant, drawspec.spec(plant).video_camera)
+        mujoco.mjv_updateScene(m, shot.data, r._scene_option, None, cam, mujoco.mjtCatBit.mjCAT_DYNAMIC, r.scene)
+        ids = r.render()[..., 0]
+    edges = np.zeros(ids.shape, bool)
+    edges[:, 1:] |= ids[:, 1:] != ids[:, :-1]
+    edges[1:] |= ids[1:] != ids[:-1]
+    for _ in range(2):
+        edges[1:] |= edges[:-1].copy()
+        edges[:-1] |= edges[1:].copy()
+        edges[:, 1:] |= edges[:, :-1].copy()
+        edges[:, :-1] |= edges[:, 1:].copy()
+    image = render.frames(plant, x0=x0, seconds=seconds, u=u, size=size, overlay=False, fps=10, ghost=True)[-1]
+    outline = np.all(image == render.GHOST_RGB, axis=2)
+    assert outline.sum() > 100  # the outline is drawn
+    return float((outline & edges).sum() / outline.sum())
+
+
+@pytest.mark.parametrize("name, preset, parts", [("pendulum", None, False), ("theta_r", None, False),
+                                                 ("cartpole", "frictionless", False),
+                                                 ("vehicle", "saturating", True)])
+def test_the_ghost_outline_runs_round_the_body_or_stands_apart(name, preset, parts, monkeypatch):
+    """The ghost is drawn as a green outline (render.outline_ghost): where the book's model is the physics
+    (1e-7 apart or closer) it runs along MuJoCo's body's edges; where the design model parts (the vehicle
+    with saturating tyres, 13 cm apart at the end of its check run) much of it runs elsewhere."""
+    p = dynmodels.load(name, preset)
+    monkeypatch.setattr(type(drawspec.spec(p)), "ghost_label", None)  # its label is text, not outline
+    cs = dynmodels.check.spec(p)
+    seconds = min(p.t_final, 6.0)
+    share = _outline_on_edges(p, cs.x0(), seconds, cs.input(p.grid(seconds)) if p.inputs else None)
+    if parts:
+        assert share < 0.7
+    else:
+        assert share > 0.97
+
+
+def test_the_overlay_shows_the_books_difference_with_its_unit():
+    p = dynmodels.load("pendulum")
+    assert render.difference_line(p, [0.5, 0.0], [0.501, 0.0]) == "book - MuJoCo: +1.0e-03 rad in theta"
+    # relative to the state's size: 1e-3 of a 100 rad/s rate is less than 1e-4 rad of an angle
+    assert render.difference_line(p, [0.5, 100.0], [0.5001, 100.001]).endswith("rad in theta")
+
+
+def test_the_overlay_scales_with_the_frame_and_draws_the_legend(monkeypatch):
+    """The text box is the same share of a 1280x720 frame as of a 640x480 one (its text 1/28 of the
+    height); a draw spec's legend is a box of colour swatches in the bottom-left corner."""
+    p = dynmodels.load("pendulum")
+    drawing = drawspec.spec(p)
+
+    def box_rows(h, w):
+        frame = np.zeros((h, w, 3), np.uint8)
+        rows = np.flatnonzero(np.any(render.draw_overlay(frame, drawing, 0.0, p.x0, [0.0]) != frame, axis=(1, 2)))
+        return rows.max() + 1
+
+    assert box_rows(720, 1280) / 720 == pytest.approx(box_rows(480, 640) / 480, rel=0.1)
+    monkeypatch.setattr(type(drawing), "legend", lambda self: [("phase a +", (1.0, 0.0, 0.0))])
+    frame = np.zeros((480, 640, 3), np.uint8)
+    out = render.draw_overlay(frame, drawing, 0.0, p.x0, [0.0])
+    bottom_left = out[400:, :200]
+    assert (np.all(bottom_left == (255, 0, 0), axis=2)).sum() > 50  # the red swatch, in its own box
+
+
+def test_a_1280x720_video_renders_whole():
+    """The largest size (the offscreen buffer's 1280x720), the ghost's outline 3 pixels wide there."""
+    p = dynmodels.load("pendulum")
+    images = render.frames(p, seconds=0.1, fps=10, size=(1280, 720), ghost=True, overlay=False)
+    assert len(images) == 2 and images[0].shape == (720, 1280, 3)
+    outline = np.all(images[-1] == render.GHOST_RGB, axis=2)
+    widths = outline.sum(axis=1)[outline.any(axis=1)]
+    assert np.median(widths) >= 3
