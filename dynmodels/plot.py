@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
@@ -441,7 +442,9 @@ def _blit(canvas, artists: _Artists, traj: Trajectory, phase, drawn, index, time
     px, py = phase
     width, height = size
     moving = _moving(artists)
-    canvas.draw()
+    with warnings.catch_warnings():  # a thumbnail (64 x 48) has no room for the layout: drawn as it comes
+        warnings.filterwarnings("ignore", "constrained_layout not applied", UserWarning)
+        canvas.draw()
     background = canvas.copy_from_bbox(canvas.figure.bbox)
     renderer = canvas.get_renderer()
     unit = [artists.units.get(name, "") for name in traj.states]
