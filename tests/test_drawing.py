@@ -666,15 +666,26 @@ def test_the_road_passed_goes_by_at_the_drawing_speed(monkeypatch):
     np.testing.assert_allclose(np.diff(points[:, 2]) / np.diff(points[:, 0]), d / dr.road_speed, rtol=1e-9)
     assert all(kind == ("rod", dr.trace_radius, dr.trace_rgba) for kind, _, _ in rods)
     # the faint roads: ahead of the tyre level at z_r, and before the run level at z_r(0) = 0, meeting the
-    # oldest recorded point
-    links = drawn[-1]
-    faint = [(np.asarray(a), np.asarray(b)) for kind, a, b in links
-             if isinstance(kind, tuple) and kind[1] == dr.trace_radius]
-    (ahead, ahead_end), (before, before_end) = faint
+    # oldest recorded point; each cut at the video frame's edges, less its band's round end (issue 22: the
+    # frame shows every drawn part whole), so the one before the run is drawn while its end is in view
+    frame = [_faint(dr, drawn[j]) for j in (1, -1)]  # draw_links' calls: each frame's trace, then its links
+    data = mujoco.MjData(p.model)
+    mujoco.mj_forward(p.model, data)  # the fixed camera's pose
+    left, right = dr.view_edges(p.model, data, 0.0)
+    (ahead, ahead_end), (before, before_end) = frame[0]  # t = 0: the run's start in view
+    np.testing.assert_allclose(before_end, [0.0, 0.0, -dr.trace_radius], atol=1e-12)
+    np.testing.assert_allclose(before[0], max(-dr.road_before, left + dr.trace_radius), atol=1e-12)
+    np.testing.assert_allclose(ahead_end[0], min(dr.road_ahead, right - dr.trace_radius), atol=1e-12)
+    left, right = dr.view_edges(p.model, data, heights[-1])
+    assert points[0][0] < left  # t = 1 s: the road under the tyre at t = 0 has gone by out of view
+    ((ahead, ahead_end),) = frame[1]
     np.testing.assert_allclose(ahead, points[-1], atol=1e-12)
-    np.testing.assert_allclose(ahead_end - ahead, [dr.road_ahead, 0, 0], atol=1e-12)
-    np.testing.assert_allclose(before_end, points[0], atol=1e-12)
-    np.testing.assert_allclose(before_end - before, [dr.road_before, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(ahead_end[0] - ahead[0], min(dr.road_ahead, right - dr.trace_radius), atol=1e-12)
+
+
+def _faint(dr, links):
+    return [(np.asarray(a), np.asarray(b)) for kind, a, b in links
+            if isinstance(kind, tuple) and kind[1] == dr.trace_radius]
 
 
 def _project(m, data, cam, point, size=(640, 480)):

@@ -133,6 +133,7 @@ class MachineToolDrawSpec(DrawSpec):
 
     plant_class = MachineTool
     video_camera = "drive"  # from behind the motor's end, above: turns about the screw show
+    ghost_label = "load"  # the load wheel: theta_l, the book's output
     link_radius = 0.02  # the torque arrow 1 cm wide, for a drive 0.9 m long
     # The check run's screw twists 0.1 rad at the start and 0.005 rad once it follows the input (k twist is
     # about the torque N tau_m it carries): 0.3 deg is invisible, so the marks draw the twist this many times

@@ -89,6 +89,7 @@ class PendulumDrawSpec(DrawSpec):
     state; the physics is the MJCF's."""
 
     plant_class = Pendulum
+    ghost_label = "bob"
     link_radius = 0.06  # the arrow 3 cm wide, as the rod, for a pendulum 2 m long
     arrow_length = 2.0  # m, the arrow at the check box's full u (40 N m): as long as the rod
     arrow_front = -0.2  # y of the arrow: in front of the bob (radius 0.15), towards the cameras

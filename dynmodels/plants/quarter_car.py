@@ -186,9 +186,13 @@ class QuarterCarDrawSpec(DrawSpec):
     plant_class = QuarterCar
     link_radius = 0.05
     video_camera = "road"  # side on, the car at the right, the road it has driven at the left
+    ghost_label = "body"  # the car body: z_s, what the suspension is for
     # The book's quarter car has no forward speed: the road only rises and falls under the tyre (z_r). A
     # video draws the road heights it has passed as a profile going by at this speed, for drawing only.
-    road_speed = 1.5  # m/s: about one period of the check run's road (d = 0.5 sin 6t, 1.05 s) in view
+    # 3 m/s: about one period of the check run's road (d = 0.5 sin 6t, 1.05 s) in view, and a road passed
+    # flat enough (slope d / v <= 1/6) that its profile behind the tyre stays under the wheel's round
+    # (at 1.5 m/s it rose 13 mm into the wheel; now only the tyre's own deflection, x3 <= 6.6 mm, shows)
+    road_speed = 3.0
     trace_drift = (-road_speed, 0.0, 0.0)
     trace_radius = 0.04  # the road band, 8 cm thick, its top the road height z_r
     trace_rgba = (0.36, 0.34, 0.31, 1.0)  # asphalt, warmer than the blue-grey floor
@@ -222,17 +226,37 @@ class QuarterCarDrawSpec(DrawSpec):
         box = QuarterCarCheck.input_box
         up, down = (0.0, 0.0, 1.0), (0.0, 0.0, -1.0)
         faint = ("rod", self.trace_radius, self.trace_rgba[:3] + (0.35,))
-        r = self.trace_radius
         start = x_w - self.road_speed * data.time  # where the road under the tyre at t = 0 has gone by to
         return [("spring", (x_w - 0.2, y, axle), (x_w - 0.2, y, body)),
                 ("damper", (x_w + 0.2, y, axle), (x_w + 0.2, y, body)),
                 *tyre_coil((x_w, self.tyre_front, axle), (x_w, self.tyre_front, z_r),
                            data.joint("z_u").qpos[0] - z_r, self.tyre_box),
-                (faint, (x_w, 0.0, z_r - r), (x_w + self.road_ahead, 0.0, z_r - r)),
-                (faint, (start - self.road_before, 0.0, -r), (start, 0.0, -r)),
+                *self.faint_roads(model, data, x_w, z_r, start, faint),
                 self.input_arrow((x_w, ya, body), up, f_a, box[0], long_f),  # F_a on m_s, up
                 self.input_arrow((x_w, ya, top), down, f_a, box[0], long_f),  # and -F_a on m_u
                 self.input_arrow((x_w, y, z_r), up, d, box[1], long_d)]  # the road's velocity, up
+
+    def view_edges(self, model, data, z: float) -> tuple[float, float]:
+        """The x of the video camera's left and right frame edges (a 4:3 frame, less a 2 % margin) on the line
+        y = 0, z = ``z`` (the road's): the faint roads end there rather than leave the frame."""
+        cam = model.camera(self.video_camera).id
+        eye, rot = data.cam_xpos[cam], data.cam_xmat[cam].reshape(3, 3)
+        depth = (np.array([eye[0], 0.0, z]) - eye) @ -rot[:, 2]  # the camera's x axis is the world's
+        half = 0.98 * np.tan(np.radians(model.cam_fovy[cam]) / 2) * 4 / 3 * depth
+        return eye[0] - half, eye[0] + half
+
+    def faint_roads(self, model, data, x_w, z_r, start, kind) -> list:
+        """The road ahead of the tyre (``road_ahead``, level at z_r) and the road before the run began
+        (``road_before``, level at 0, ending where the road under the tyre at t = 0 has gone by to, ``start``),
+        each cut at the video frame's edges (``view_edges``), none once wholly out of it."""
+        r = self.trace_radius
+        left, right = self.view_edges(model, data, z_r)
+        out = []
+        for (a, b), z in (((x_w, x_w + self.road_ahead), z_r), ((start - self.road_before, start), 0.0)):
+            a, b = max(a, left + r), min(b, right - r)  # the band's round ends inside too
+            if b > a:
+                out.append((kind, (a, 0.0, z - r), (b, 0.0, z - r)))
+        return out
 
     def ghost_state(self, x, data, free):
         """The book state is relative to the road (x3 = z_u - z_r): the ghost stands on MuJoCo's road,

@@ -245,6 +245,14 @@ class StepperDrawSpec(DrawSpec):
     # videos in slow motion x1/10: the 0.5 s check run plays for 5 s, and at 30 fps the rotor (about
     # 25 rad/s) turns 5 degrees a frame and the field (20 Hz electrical) 24 electrical degrees
     video_speed = 0.1
+    ghost_label = "pointer"  # the rotor's pointer: its angle theta
+
+    def legend(self):
+        """What the poles' colours mean (``decorate``): red for a positive phase current at a phase's first
+        pole (its second pole, the pair's other end, shows the opposite colour), blue for a negative one,
+        grey for none; full colour at 12 V / R."""
+        return [("phase current +", (1.0, 0.2, 0.2)), ("phase current -", (0.2, 0.3, 1.0)),
+                ("no current", (0.5, 0.5, 0.5))]
 
     def decorate(self, model, data):
         """The stator poles coloured by their phase currents (red +, blue -; full colour at 12 V / R), the

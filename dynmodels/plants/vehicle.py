@@ -272,6 +272,9 @@ class VehicleDrawSpec(DrawSpec):
 
     plant_class = Vehicle
     video_camera = "chase"  # videos: behind and above the car, following it; the lanes and the path in view
+    # the lane's edges and dashes: a road longer than the chase camera's view, passing under the car
+    unframed = ("edge_*", "dash_*")
+    ghost_label = "body"  # the car body: where the book's saturating-tyre model parts from MuJoCo's
     link_radius = 0.2  # the input arrows 0.1 m thick: readable at a car's scale
     trace_radius = 0.05
     trace_rgba = (1.0, 0.85, 0.1, 1.0)  # yellow: apart from the white lane paint and the orange input arrows
