@@ -201,7 +201,9 @@ def cmd_render(args) -> int:
     suffix = os.path.splitext(args.out)[1].lower()
     size = _size(args.size, suffix, t_flag=t_flag)
     plant = load(args.name, args.preset, **_params(args.param))
-    seconds = min(plant.t_final, RENDER_T_FINAL) if args.t_final is None else float(args.t_final)
+    from . import tour  # the plant's video length: a scipy plant's spans its dynamics (its draw spec)
+
+    seconds = tour.video_length(plant, RENDER_T_FINAL) if args.t_final is None else float(args.t_final)
     fps = float(args.fps)
     speed = render.video_speed(plant, args.speed, "--speed")  # None: the plant's (the stepper's 0.1)
     render.check_budget(plant, seconds, fps, size, names=(t_flag, "--fps", "--size"), speed=speed,
@@ -709,7 +711,8 @@ def _add_render(command) -> None:
     p = command("render", help="a headless video (.mp4 or .gif) of a plant")
     p.add_argument("name", metavar="NAME", help="a plant (`dynmodels list` names them)")
     _add_plant_params(p)
-    _add_t_final(p, f"the plant's t_final, at most {RENDER_T_FINAL:g} s", old=("--seconds",))
+    _add_t_final(p, f"the time its dynamics need where its draw spec says (the tanks', the populations'), "
+                    f"else the plant's t_final, at most {RENDER_T_FINAL:g} s", old=("--seconds",))
     p.add_argument("--fps", type=_number, default=30.0, help="frames per second of video")
     p.add_argument("--size", default="640x480", metavar="WxH", help="frame size, WIDTHxHEIGHT in pixels")
     p.add_argument("--speed", type=_number, help="simulated seconds per second of video, e.g. 0.1 for slow "
@@ -756,7 +759,8 @@ def _add_tour(command) -> None:
                         "rows and files stay as they are); default: every plant, the gallery rewritten")
     p.add_argument("--fps", type=_number, default=30.0, help="frames per second of each video")
     p.add_argument("--size", default="640x480", metavar="WxH", help="frame size, WIDTHxHEIGHT in pixels")
-    _add_t_final(p, f"each plant's t_final, at most {TOUR_T_FINAL:g} s", value=TOUR_T_FINAL, old=("--seconds",))
+    _add_t_final(p, f"each plant's t_final, at most {TOUR_T_FINAL:g} s (the time its dynamics need where its draw "
+                    f"spec says: the tanks', the populations')", value=TOUR_T_FINAL, old=("--seconds",))
     p.add_argument("--no-ghost", action="store_true", help="no ghost of the book's ODE in the MuJoCo videos")
     p.set_defaults(run=cmd_tour)
 

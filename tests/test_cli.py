@@ -454,7 +454,8 @@ def test_reference_markdown_names_every_command_and_option():
         bare = re.sub(r"<code>.*?</code>|`[^`]*`", "", row).replace("\\|", "")
         assert bare.count("|") == 5, row
     assert "| `--grid` | <code>NAME=A:B:N&#124;NAME=V1,V2,...</code> | required |" in text
-    assert "| `--t-final` | `T` |  | run length [s] (default: the plant's t_final, at most 10 s) |" in sections[5]
+    assert ("| `--t-final` | `T` |  | run length [s] (default: the time its dynamics need where its draw spec says "
+            "(the tanks', the populations'), else the plant's t_final, at most 10 s) |") in sections[5]
     assert "| `--engine` | `{local,ray}` | `local` |" in text and "| `NAME` |" in text
     assert text.endswith("\n") and "\n\n\n" not in text
 

@@ -246,7 +246,7 @@ def test_an_animated_plot_takes_the_speed_and_says_it():
     p = dynmodels.load("two_tank")
     kw = dict(seconds=2.0, size=(320, 240))
     slowed = render.frames(p, fps=2, speed=0.5, **kw)
-    real_time = render.frames(p, fps=4, **kw)
+    real_time = render.frames(p, fps=4, speed=1.0, **kw)
     assert len(slowed) == round(2.0 / 0.5 * 2) + 1 == len(real_time) == 9
     corner = (slice(0, 240 // 8), slice(320 // 2, None))
     rest = np.ones((240, 320), bool)
