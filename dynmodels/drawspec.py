@@ -50,9 +50,11 @@ class DrawSpec:
         Pairs of geom names drawn in contact at every instant (a sliding mass on its rod, a mass on its
         track): their distance (``mujoco.mj_geomDistance``, negative when they overlap) is at most
         ``TOUCH_TOLERANCE`` over a video (tests/test_framing.py checks the gallery's runs).
-    apart : tuple of (str, str)
-        Pairs of geom names that must not pass through each other (the quarter car's wheel and road):
-        they overlap by at most ``TOUCH_TOLERANCE``.
+    apart : tuple of (str, str) or (str, str, float)
+        Pairs of geom names that must not pass through each other, the second may be "trace" (the
+        trace's drawn rods: the quarter car's wheel and its road): they overlap by at most the pair's
+        third entry in metres (a deformation the rigid drawing cannot show, with its reason), else
+        ``TOUCH_TOLERANCE``.
     unframed : tuple of str
         Geoms a video may cut at the frame's edge (a road or rail longer than the view), by name or shell
         pattern ("dash_*"); every other geom, planes aside, every drawn link and the ghost stay inside the
@@ -87,7 +89,7 @@ class DrawSpec:
     trace_radius: ClassVar[float] = 0.02  # metres
     trace_rgba: ClassVar[tuple[float, float, float, float]] = (0.95, 0.55, 0.1, 1.0)
     touching: ClassVar[tuple[tuple[str, str], ...]] = ()
-    apart: ClassVar[tuple[tuple[str, str], ...]] = ()
+    apart: ClassVar[tuple[tuple, ...]] = ()
     unframed: ClassVar[tuple[str, ...]] = ()
     ghost_label: ClassVar[str | None] = None
     video_seconds: ClassVar[float | None] = None

@@ -8,7 +8,7 @@ onto the 640x480 frame: it must lie inside, at every frame. Planes are infinite,
 path behind, is left out. The projection is checked against MuJoCo's own renderer (its segmentation
 image) first, so that a wrong projection cannot pass a part that leaves the frame. The parts a draw spec
 says touch (``touching``: a mass on its rod or track) touch at every frame, and those it keeps ``apart``
-(the quarter car's wheel and road) never pass through each other.
+(the quarter car's wheel and its road, the drawn trace) never pass through each other.
 """
 
 from __future__ import annotations
@@ -108,6 +108,39 @@ def geom_name(model, g) -> str | None:
     return model.geom(g.objid).name or f"geom {g.objid}"
 
 
+TRACE = "trace"  # in a draw spec's ``apart``: the drawn trace's rods (the quarter car's road), not a geom
+
+
+def signed_distance(model, data, geom: int, points: np.ndarray) -> np.ndarray:
+    """The signed distance (negative inside) from world points to the model geom ``geom`` (a sphere,
+    capsule, cylinder or box) where ``data`` has it."""
+    local = (points - data.geom_xpos[geom]) @ data.geom_xmat[geom].reshape(3, 3)
+    size, kind = model.geom_size[geom], model.geom_type[geom]
+    if kind == Geom.mjGEOM_SPHERE:
+        return np.linalg.norm(local, axis=1) - size[0]
+    if kind == Geom.mjGEOM_CAPSULE:
+        axial = np.clip(local[:, 2], -size[1], size[1])
+        return np.linalg.norm(local - np.outer(axial, [0, 0, 1]), axis=1) - size[0]
+    if kind == Geom.mjGEOM_CYLINDER:
+        q = np.column_stack([np.hypot(local[:, 0], local[:, 1]) - size[0], np.abs(local[:, 2]) - size[1]])
+    elif kind == Geom.mjGEOM_BOX:
+        q = np.abs(local) - size
+    else:
+        raise AssertionError(f"no signed distance for geom type {kind}: add it to signed_distance")
+    return np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(axis=1), 0)
+
+
+def trace_distance(model, data, geom: int, rods) -> float:
+    """The least distance from the model geom ``geom`` to the trace's rods (capsules of a scene), each
+    sampled at 17 points along its axis (the trace's points are a frame's travel apart: centimetres)."""
+    best = np.inf
+    for g in rods:
+        axis = np.asarray(g.mat, float).reshape(3, 3)[:, 2] * float(g.size[2])
+        points = np.asarray(g.pos, float) + np.outer(np.linspace(-1, 1, 17), axis)
+        best = min(best, float(signed_distance(model, data, geom, points).min()) - float(g.size[0]))
+    return best
+
+
 @functools.cache
 def gallery_shots(name: str) -> list:
     """The tour's run of a MuJoCo plant, frame by frame: for each frame the time, the framed geoms as
@@ -118,7 +151,7 @@ def gallery_shots(name: str) -> list:
     length = min(plant.t_final, SECONDS)
     u = cs.input(plant.grid(length)) if plant.inputs else None
     ids = {n: mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_GEOM, n)
-           for pair in drawing.touching + drawing.apart for n in pair}
+           for pair in drawing.touching + drawing.apart for n in pair[:2] if n != TRACE}
     missing = [n for n, i in ids.items() if i < 0]
     assert not missing, f"{name}: the draw spec names geoms the model lacks: {missing}"
     out = []
@@ -136,11 +169,15 @@ def gallery_shots(name: str) -> list:
                 pixels, depth = project(scene, points)
                 framed.append((f"{part} {what or 'link'}", pixels, depth))
 
-        def distance(a, b, d=shot.data, m=shot.model):
-            return mujoco.mj_geomDistance(m, d, ids[a], ids[b], 10.0, None)
-
-        touching = [(a, b, distance(a, b)) for a, b in drawing.touching]
-        apart = [(a, b, distance(a, b)) for a, b in drawing.apart]
+        rods = [scene.geoms[i] for i in range(*shot.parts["trace"])]
+        touching = [(a, b, mujoco.mj_geomDistance(shot.model, shot.data, ids[a], ids[b], 10.0, None))
+                    for a, b in drawing.touching]
+        apart = []
+        for pair in drawing.apart:
+            a, b = pair[:2]
+            dist = (trace_distance(shot.model, shot.data, ids[a], rods) if b == TRACE else
+                    mujoco.mj_geomDistance(shot.model, shot.data, ids[a], ids[b], 10.0, None))
+            apart.append((a, b, dist, pair[2] if len(pair) > 2 else drawspec.TOUCH_TOLERANCE))
         out.append((shot.t, framed, touching, apart))
     return out
 
@@ -162,8 +199,8 @@ def test_the_projection_is_the_renderers(name):
     m = shot.model
     with mujoco.Renderer(m, SIZE[1], SIZE[0], max_geom=render.MAX_GEOM) as r:
         r.enable_segmentation_rendering()
-        mujoco.mjv_updateScene(m, shot.data, r._scene_option, None, _camera(m, plant), mujoco.mjtCatBit.mjCAT_ALL,
-                               r.scene)
+        mujoco.mjv_updateScene(m, shot.data, mujoco.MjvOption(), None, render.video_camera(m, plant),
+                               mujoco.mjtCatBit.mjCAT_ALL, r.scene)
         scene, n_model = r.scene, r.scene.ngeom
         drawing = drawspec.spec(plant)
         links = drawing.links(m, shot.data)  # as shots drew them (its trace aside)
@@ -198,17 +235,6 @@ def test_the_projection_is_the_renderers(name):
     assert checked >= 2 and (arrows or not drawn), f"{name}: {checked} geoms compared, {arrows} of {drawn} arrows"
 
 
-def _camera(m, plant) -> mujoco.MjvCamera:
-    cam = mujoco.MjvCamera()
-    camid = render._camera_id(m, plant, drawspec.spec(plant).video_camera)
-    if camid < 0:
-        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        mujoco.mjv_defaultFreeCamera(m, cam)
-    else:
-        cam.type, cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, camid
-    return cam
-
-
 @pytest.mark.parametrize("name", MUJOCO)
 def test_every_part_stays_in_the_frame(name):
     """Every geom (the model's, the drawn links', the ghost's; planes and the draw spec's ``unframed``
@@ -236,5 +262,5 @@ def test_parts_meant_to_touch_touch_and_none_pass_through(name):
     for t, _, touching, apart in gallery_shots(name):
         for a, b, dist in touching:
             assert dist <= tol, f"{name}: {a} and {b} are {dist * 1e3:.1f} mm apart at t = {t:.2f} s"
-        for a, b, dist in apart:
-            assert dist >= -tol, f"{name}: {a} passes {-dist * 1e3:.1f} mm into {b} at t = {t:.2f} s"
+        for a, b, dist, allowed in apart:
+            assert dist >= -allowed, f"{name}: {a} passes {-dist * 1e3:.1f} mm into {b} at t = {t:.2f} s"

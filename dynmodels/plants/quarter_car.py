@@ -187,6 +187,9 @@ class QuarterCarDrawSpec(DrawSpec):
     link_radius = 0.05
     video_camera = "road"  # side on, the car at the right, the road it has driven at the left
     ghost_label = "body"  # the car body: z_s, what the suspension is for
+    # the road never rises into the wheel but by the tyre's own deflection: the drawn wheel is rigid, the tyre
+    # spring k_t it stands for compresses by up to the check box's |z_u - z_r| (tyre_box, 1 cm)
+    apart = (("wheel", "trace", 0.01),)
     # The book's quarter car has no forward speed: the road only rises and falls under the tyre (z_r). A
     # video draws the road heights it has passed as a profile going by at this speed, for drawing only.
     # 3 m/s: about one period of the check run's road (d = 0.5 sin 6t, 1.05 s) in view, and a road passed
