@@ -59,6 +59,9 @@ class DrawSpec:
         Geoms a video may cut at the frame's edge (a road or rail longer than the view), by name or shell
         pattern ("dash_*"); every other geom, planes aside, every drawn link and the ghost stay inside the
         frame at every frame of the gallery's run.
+    overlay_right : bool
+        The overlay's boxes (the states, the legend) on the frame's right side rather than its left:
+        where they hide no moving part (tests/test_framing.py checks the gallery's runs).
     ghost_label : str or None
         The geom on which a ghost video writes its labels (the MuJoCo body's, and the book ghost's): the
         part where the eye looks for a difference. None: no labels in the scene.
@@ -92,6 +95,7 @@ class DrawSpec:
     apart: ClassVar[tuple[tuple, ...]] = ()
     unframed: ClassVar[tuple[str, ...]] = ()
     ghost_label: ClassVar[str | None] = None
+    overlay_right: ClassVar[bool] = False
     video_seconds: ClassVar[float | None] = None
     curve_names: ClassVar[dict[str, str]] = {}
 

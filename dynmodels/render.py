@@ -214,6 +214,20 @@ def _camera_id(m, plant, camera) -> int:
     return cam
 
 
+def video_camera(m, plant, camera=None) -> mujoco.MjvCamera:
+    """The ``mujoco.MjvCamera`` a video of ``plant`` looks through: the named ``camera`` of the model
+    ``m`` (InputError naming the cameras where there is none of that name), None: the draw spec's
+    ``video_camera``, else the model's first, else MuJoCo's free camera."""
+    cam = _camera_id(m, plant, drawspec.spec(plant).video_camera if camera is None else camera)
+    view = mujoco.MjvCamera()
+    if cam < 0:
+        view.type = mujoco.mjtCamera.mjCAMERA_FREE
+        mujoco.mjv_defaultFreeCamera(m, view)
+    else:
+        view.type, view.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, cam
+    return view
+
+
 class Shot(NamedTuple):
     """One frame of a MuJoCo plant's video before it is drawn to pixels (``shots``).
 
@@ -259,14 +273,14 @@ def shots(plant, x0=None, seconds=None, u=None, fps=30, camera=None, ghost=False
 
 
 def _prepare_run(plant, x0, seconds, u, camera, ghost):
-    """(draw spec, the scene's model, camera id, x0, t, dt, held input, the ghost's book run or None) of a
-    video's run: checked as ``simulate`` checks its first step, before any frame."""
+    """(draw spec, the scene's model, its camera (``video_camera``), x0, t, dt, held input, the ghost's book
+    run or None) of a video's run: checked as ``simulate`` checks its first step, before any frame."""
     drawing = drawspec.spec(plant)
     x0, t, dt, held = prepare(plant, x0, run_seconds(plant, seconds), u, plant.dt, 0.0)
     with mjwarn.capture():
         check_step(plant, plant.model, x0, held.first(), 0.0)  # as simulate: no video of a garbage run
     m = _scene_model(plant)
-    cam = _camera_id(m, plant, drawing.video_camera if camera is None else camera)
+    cam = video_camera(m, plant, camera)
     book = ghost_run(plant, x0, t, u, held) if ghost else None
     return drawing, m, cam, x0, t, dt, held, book
 
@@ -274,18 +288,12 @@ def _prepare_run(plant, x0, seconds, u, camera, ghost):
 MAX_GEOM = 10000  # mujoco.Renderer's scene size: the coils, traces and ghost of every model fit
 
 
-def _shots(plant, drawing, m, cam, x0, t, dt, held, book, n_frames, fps, speed, scene, option):
+def _shots(plant, drawing, m, camera, x0, t, dt, held, book, n_frames, fps, speed, scene, option):
     d = mujoco.MjData(m)
     set_state(plant, d, x0, np.zeros(m.nu))
     mujoco.mj_forward(m, d)
     gd = mujoco.MjData(m) if book is not None else None
     free = free_coordinates(plant, x0) if book is not None else None
-    camera = mujoco.MjvCamera()
-    if cam < 0:
-        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        mujoco.mjv_defaultFreeCamera(m, camera)
-    else:
-        camera.type, camera.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, cam
     shown = frame_steps(n_frames, len(t) - 1, dt, fps, speed)
     k, x, u_k = 0, x0, held.first()
     traced: list[tuple[float, np.ndarray]] = []  # (time, point) of the draw spec's trace, one per frame
@@ -317,8 +325,7 @@ def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, ov
         renderer = mujoco.Renderer(m, height, width, max_geom=MAX_GEOM)
     except Exception as err:  # the GL backends raise their own types
         raise _gl_error(err) from err
-    # slowed, the clock shows enough places to tick every frame (0.1 s at 30 fps: 3); real time keeps 2
-    decimals = 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
+    decimals = clock_decimals(speed, fps)
     out, n_frames = [], int(frame_count(seconds, fps, speed))
     with renderer:
         label = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, drawing.ghost_label) if drawing.ghost_label else -1
@@ -335,6 +342,12 @@ def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, ov
             if progress:
                 progress(len(out), n_frames)
     return out
+
+
+def clock_decimals(speed: float, fps: float) -> int:
+    """The overlay clock's decimal places: 2 in real time; slowed, enough to tick every frame (0.1 s at
+    30 fps: 3)."""
+    return 2 if speed == 1 else max(2, int(np.ceil(-np.log10(speed / fps) - 1e-9)))
 
 
 def _draw_scene(drawing, scene, option, m, d, camera, traced) -> dict:
@@ -581,13 +594,13 @@ def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
     """A frame with ``frames``' overlay: the time, the speed, the states and the inputs in a box, and the
     draw spec's legend in another.
 
-    The box, translucent white in the top-left corner (Pillow, its text 1/28 of the frame's height:
-    readable at 640x480 on a projector), holds the plant's name and the time (``decimals`` places), the
+    The box, translucent white in the top-left corner (top-right with the draw spec's ``overlay_right``;
+    Pillow, its text 1/28 of the frame's height: readable at 640x480 on a projector), holds the plant's name and the time (``decimals`` places), the
     speed when it is not real time (``speed_label``), the book states and the inputs held over the step to
     three significant figures with their units (the plant's ``conventions``), with a ghost what its outline
     is and the largest difference between the book ODE's state ``x_book`` and MuJoCo's, then the draw
     spec's ``video_notes``. The draw spec's ``legend`` (what its colours mean) is a second box, of colour
-    swatches, in the bottom-left corner.
+    swatches, in the bottom corner below it. ``overlay_rects`` gives the rectangles they cover.
 
     Parameters
     ----------
@@ -620,17 +633,31 @@ def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
     >>> bool((render.draw_overlay(frame, drawspec.spec(p), 0.0, p.x0, [0.0]) != frame).any())
     True
     """
+    for lines, bottom in _overlay_texts(drawing, t, x, u, x_book, speed, decimals):
+        image = _text_box(image, lines, right=drawing.overlay_right, bottom=bottom)
+    return image
+
+
+def overlay_rects(size, drawing, t, x, u, x_book=None, speed=1.0, decimals=2) -> list[tuple[int, int, int, int]]:
+    """The pixel rectangles (left, top, right, bottom) that ``draw_overlay``'s boxes cover in a frame of
+    ``size`` (width, height), for the same arguments: what a part of the scene must stay clear of to be
+    seen."""
+    return [_box_rect(size, lines, right=drawing.overlay_right, bottom=bottom)
+            for lines, bottom in _overlay_texts(drawing, t, x, u, x_book, speed, decimals)]
+
+
+def _overlay_texts(drawing, t, x, u, x_book, speed, decimals) -> list[tuple[list, bool]]:
+    """The overlay's boxes as (lines, at the bottom): the states' box, then the legend's if any (on the
+    side the draw spec's ``overlay_right`` says)."""
     plant = drawing.plant
-    lines = [f"{plant.name}   t = {t:.{decimals}f} s"] + ([speed_label(speed)] if speed != 1 else [])
+    lines = [f"{plant.name}   t = {t:.{decimals}f} s" + (f"   {speed_label(speed)}" if speed != 1 else "")]
     lines += [f"{n} = {v:.3g}{_unit(plant, n)}" for n, v in zip(plant.states, x)]
     lines += [f"{n} = {v:.3g}{_unit(plant, n)}  (input)" for n, v in zip(plant.inputs, u)]
     if x_book is not None:
         lines += [("green outline: the book's ODE", GHOST_RGB), difference_line(plant, x, x_book)]
     lines += drawing.video_notes()
-    framed = _text_box(image, lines)
-    legend = drawing.legend()
-    return _text_box(framed, [(label, tuple(round(255 * c) for c in rgb)) for label, rgb in legend],
-                     bottom=True) if legend else framed
+    legend = [(label, tuple(round(255 * c) for c in rgb)) for label, rgb in drawing.legend()]
+    return [(lines, False)] + ([(legend, True)] if legend else [])
 
 
 def _unit(plant, name: str) -> str:
@@ -673,6 +700,28 @@ def _label(image, text: str, at: tuple[int, int], rgb) -> np.ndarray:
     return np.asarray(frame)
 
 
+def _box_layout(size, lines, right=False, bottom=False):
+    """(font, font size, items as (text, rgb or None), their indents, the box's (x0, y0, x1, y1)) of a
+    text box of ``lines`` in a frame of ``size`` (width, height)."""
+    from PIL import Image, ImageDraw
+
+    draw = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    font, font_size = _font(size[1])
+    pad, step = font_size // 2, round(font_size * 1.25)
+    items = [(line, None) if isinstance(line, str) else (line[0], tuple(line[1])) for line in lines]
+    indent = [round(1.4 * font_size) if rgb else 0 for _, rgb in items]
+    width = max(draw.textlength(text, font=font) + ind for (text, _), ind in zip(items, indent))
+    box_w, box_h = width + 2 * pad, len(items) * step + 2 * pad
+    x0 = size[0] - box_w if right else 0
+    y0 = size[1] - box_h if bottom else 0
+    return font, font_size, items, indent, (x0, y0, x0 + box_w, y0 + box_h)
+
+
+def _box_rect(size, lines, right=False, bottom=False) -> tuple[int, int, int, int]:
+    x0, y0, x1, y1 = _box_layout(size, lines, right, bottom)[-1]
+    return int(np.floor(x0)), int(np.floor(y0)), int(np.ceil(x1)) + 1, int(np.ceil(y1)) + 1
+
+
 def _text_box(image, lines, right=False, bottom=False):
     """The frame with ``lines`` of text in a translucent white box in its top-left corner (``right``: its
     top-right corner, free in an animated plot; ``bottom``: a bottom corner), the text 1/28 of the
@@ -682,15 +731,9 @@ def _text_box(image, lines, right=False, bottom=False):
     frame = Image.fromarray(image).convert("RGBA")
     layer = Image.new("RGBA", frame.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
-    font, size = _font(image.shape[0])
+    font, size, items, indent, (x0, y0, x1, y1) = _box_layout(frame.size, lines, right, bottom)
     pad, step = size // 2, round(size * 1.25)
-    items = [(line, None) if isinstance(line, str) else (line[0], tuple(line[1])) for line in lines]
-    indent = [round(1.4 * size) if rgb else 0 for _, rgb in items]
-    width = max(draw.textlength(text, font=font) + ind for (text, _), ind in zip(items, indent))
-    box_w, box_h = width + 2 * pad, len(items) * step + 2 * pad
-    x0 = frame.size[0] - box_w if right else 0
-    y0 = frame.size[1] - box_h if bottom else 0
-    draw.rectangle([x0, y0, x0 + box_w, y0 + box_h], fill=(255, 255, 255, 185))
+    draw.rectangle([x0, y0, x1, y1], fill=(255, 255, 255, 185))
     for i, ((text, rgb), ind) in enumerate(zip(items, indent)):
         top = y0 + pad + i * step
         if rgb:

@@ -31,6 +31,7 @@ SIZE = (640, 480)  # the gallery's frame
 FPS = 30
 SECONDS = 6.0  # the tour's cap on a run's length (dynmodels.tour.run's seconds)
 EDGE_PX = 1.0  # a part may reach the frame's border by a pixel: the projection's own rounding
+COVERED = 0.25  # a moving part with a quarter of its outline under the overlay's text: a corner clipped reads
 CALIBRATION_PX = 2.5  # the sampled silhouette against MuJoCo's rasterised one: pixel centres, antialiasing
 
 Geom = mujoco.mjtGeom
@@ -155,8 +156,11 @@ def gallery_shots(name: str) -> list:
     missing = [n for n, i in ids.items() if i < 0]
     assert not missing, f"{name}: the draw spec names geoms the model lacks: {missing}"
     out = []
+    speed = render.video_speed(plant, None)
     for shot in render.shots(plant, x0=cs.x0(), seconds=length, u=u, fps=FPS, ghost=True):
         scene, framed = shot.scene, []
+        boxes = render.overlay_rects(SIZE, drawing, shot.t, shot.x, shot.u, shot.x_book, speed,
+                                     render.clock_decimals(speed, FPS))
         for part in ("model", "links", "ghost"):  # the trace is a record of the path behind: left out
             for i in range(*shot.parts[part]):
                 g = scene.geoms[i]
@@ -167,7 +171,12 @@ def gallery_shots(name: str) -> list:
                 if points is None:
                     continue
                 pixels, depth = project(scene, points)
-                framed.append((f"{part} {what or 'link'}", pixels, depth))
+                covered = 0.0  # the share of a moving part under the overlay's text: hidden as if off the frame
+                if part != "model" or g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC:
+                    for x0, y0, x1, y1 in boxes:
+                        covered += float(np.mean((pixels[:, 0] > x0) & (pixels[:, 0] < x1)
+                                                 & (pixels[:, 1] > y0) & (pixels[:, 1] < y1)))
+                framed.append((f"{part} {what or 'link'}", pixels, depth, covered))
 
         rods = [scene.geoms[i] for i in range(*shot.parts["trace"])]
         touching = [(a, b, mujoco.mj_geomDistance(shot.model, shot.data, ids[a], ids[b], 10.0, None))
@@ -238,17 +247,23 @@ def test_the_projection_is_the_renderers(name):
 @pytest.mark.parametrize("name", MUJOCO)
 def test_every_part_stays_in_the_frame(name):
     """Every geom (the model's, the drawn links', the ghost's; planes and the draw spec's ``unframed``
-    aside) inside the 640x480 frame, in front of the camera, at every frame of the gallery's run."""
-    worst = {}
+    aside) inside the 640x480 frame, in front of the camera and clear of the overlay's boxes
+    (``render.overlay_rects``), at every frame of the gallery's run."""
+    worst, under = {}, {}
     for t, framed, _, _ in gallery_shots(name):
-        for what, pixels, depth in framed:
+        for what, pixels, depth, covered in framed:
             over = max(float(-pixels.min()), float((pixels - SIZE).max()), 0.0)
             if (depth <= 0).any():
                 over = np.inf
+            if covered > COVERED:
+                under.setdefault(what, (t, covered))
+                under[what] = (under[what][0], max(under[what][1], covered))
             if over > EDGE_PX and over > worst.get(what, (0.0, 0.0))[1]:
                 worst[what] = (t, over)
     report = ", ".join(f"{what} by {over:.0f} px at t = {t:.2f} s" for what, (t, over) in sorted(worst.items()))
     assert not worst, f"{name}: parts leave the frame: {report}"
+    hidden = ", ".join(f"{what} from t = {t:.2f} s (up to {share:.0%})" for what, (t, share) in sorted(under.items()))
+    assert not under, f"{name}: parts pass under the overlay's text: {hidden}"
 
 
 def _declares_contact(name: str) -> bool:
