@@ -594,13 +594,13 @@ def draw_overlay(image, drawing, t, x, u, x_book=None, speed=1.0, decimals=2):
     """A frame with ``frames``' overlay: the time, the speed, the states and the inputs in a box, and the
     draw spec's legend in another.
 
-    The box, translucent white in the top-left corner (top-right with the draw spec's ``overlay_right``;
-    Pillow, its text 1/28 of the frame's height: readable at 640x480 on a projector), holds the plant's
-    name and the time (``decimals`` places), the speed when it is not real time (``speed_label``), the
-    book states and the inputs held over the step to three significant figures with their units (the plant's ``conventions``), with a ghost what its outline
-    is and the largest difference between the book ODE's state ``x_book`` and MuJoCo's, then the draw
-    spec's ``video_notes``. The draw spec's ``legend`` (what its colours mean) is a second box, of colour
-    swatches, in the bottom corner below it. ``overlay_rects`` gives the rectangles they cover.
+    The box, translucent white in the top-left corner (top-right with the draw spec's ``overlay_right``; Pillow,
+    its text 1/28 of the frame's height: readable at 640x480 on a projector), holds the plant's name and the
+    time (``decimals`` places), the speed when it is not real time (``speed_label``), the book states and the
+    inputs held over the step to three significant figures with their units (the plant's ``conventions``), with
+    a ghost what its outline is and the largest difference between the book ODE's state ``x_book`` and MuJoCo's,
+    then the draw spec's ``video_notes``. The draw spec's ``legend`` (what its colours mean) is a second box, of
+    colour swatches, in the bottom corner below it. ``overlay_rects`` gives the rectangles they cover.
 
     Parameters
     ----------
