@@ -231,11 +231,13 @@ def test_the_overlay_says_the_slow_motion():
     size = (320, 240)
     slowed = render.frames(p, x0=[1.0, 0.0], seconds=0.1, fps=10, speed=0.5, size=size)
     real_time = render.frames(p, x0=[1.0, 0.0], seconds=0.1, fps=20, size=size)
-    box = (slice(0, size[1] // 2), slice(0, size[0] // 2))
+    x0, y0, x1, y1 = render.overlay_rects(size, drawspec.spec(p), 0.0, p.x0, [0.0], speed=0.5, decimals=3)[0]
+    assert x1 < size[0] * 0.9 and y1 < size[1] / 2
+    box = (slice(y0, y1), slice(x0, x1))
     rest = np.ones(slowed[0].shape[:2], bool)
     rest[box] = False
     for a, b in zip(slowed, real_time, strict=True):
-        assert np.any(a[box] != b[box])  # the extra line "slow motion x1/2" in the text box ...
+        assert np.any(a[box] != b[box])  # "slow motion x1/2" after the clock in the text box ...
         assert np.array_equal(a[rest], b[rest])  # ... and nothing else differs
 
 
@@ -396,10 +398,8 @@ def _outline_on_edges(plant, x0, seconds, u, size=(640, 480)) -> float:
     m = shot.model
     with mujoco.Renderer(m, size[1], size[0]) as r:
         r.enable_segmentation_rendering()
-        cam = mujoco.MjvCamera()
-        cam.type, cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, render._camera_id(
-            m, plant, drawspec.spec(plant).video_camera)
-        mujoco.mjv_updateScene(m, shot.data, r._scene_option, None, cam, mujoco.mjtCatBit.mjCAT_DYNAMIC, r.scene)
+        mujoco.mjv_updateScene(m, shot.data, mujoco.MjvOption(), None, render.video_camera(m, plant),
+                               mujoco.mjtCatBit.mjCAT_DYNAMIC, r.scene)
         ids = r.render()[..., 0]
     edges = np.zeros(ids.shape, bool)
     edges[:, 1:] |= ids[:, 1:] != ids[:, :-1]
