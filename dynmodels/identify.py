@@ -46,6 +46,7 @@ import numpy as np
 
 from . import sim
 from .errors import IdentificationError, InputError, ParameterError, SimulationError
+from .inputs import state_vector
 from .params import closest
 from .plant import Plant
 from .plants import load
@@ -573,8 +574,6 @@ def _simulate_outputs(result: Identification, t, u, x0) -> np.ndarray:
 
 
 def _initial(plant, x0):
-    from .inputs import state_vector
-
     x0 = state_vector(x0, plant.states, "x0")
     plant.check_state(x0)
     return x0

@@ -1146,6 +1146,28 @@ class OdePlant(Plant):
         return _reference.integrate(self, x0, t_final, u, dt, t0, rhs=rhs)
 
 
+def level_guard(plant, t, x, u, noise: float, units: tuple[str, str], why: str) -> np.ndarray:
+    """A tank plant's ``check_run`` (its states are the levels h1, h2 of tanks 1 and 2): ``x`` with
+    the solver's rounding near an empty tank, a level in [-noise, 0), returned as 0; a level below that
+    raises SimulationError naming it, the time, the levels and input before the step, then ``why``.
+    ``units``: the levels' and the input's."""
+    low = x < 0
+    if not low.any():
+        return x
+    dry = x < -noise
+    if dry.any():
+        k, i = (int(v) for v in np.argwhere(dry)[0])
+        level, flow = units
+        raise SimulationError(
+            f"{plant.name}: {plant.states[i]} = {float(x[k, i]):.6g} {level} < 0 at t = {t[k]:.6g} s: tank {i + 1} "
+            f"ran dry during the step from t = {t[k - 1]:.6g} s (h1 = {x[k - 1, 0]:.6g} {level}, h2 = "
+            f"{x[k - 1, 1]:.6g} {level}, {plant.inputs[0]} = {float(u[k - 1, 0]):.6g} {flow}); {why}",
+            float(t[k - 1]), x[k - 1].copy())
+    x = x.copy()
+    x[low] = 0.0
+    return x
+
+
 def _rebuild(cls, preset, params):
     return cls(preset, **params)
 

@@ -201,7 +201,7 @@ def _limits(values: np.ndarray) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
-def _phase(plant: Plant, traj: Trajectory) -> tuple[np.ndarray, np.ndarray, str, str]:
+def phase_coordinates(plant: Plant, traj: Trajectory) -> tuple[np.ndarray, np.ndarray, str, str]:
     """The phase portrait's coordinates: state 1 against state 2, or, for a one-state plant, x against
     x_dot = f(t, x, u) with the input held on each step (the last sample keeps the last step's input)."""
     if len(plant.states) >= 2:
@@ -270,9 +270,9 @@ def animate(plant: Plant, x0=None, t_final=None, u=None, fps=20, size=(640, 480)
     index = np.clip(np.rint(times / traj.dt).astype(int), 0, len(traj.t) - 1)
     # A line draws at most MAX_POINTS samples (plus the current one): a long fine run stays cheap.
     drawn = np.unique(np.linspace(0, len(traj.t) - 1, min(len(traj.t), MAX_POINTS)).astype(int))
-    phase = _phase(plant, traj)
+    phase = phase_coordinates(plant, traj)
     canvas, artists = animation_figure(plant, traj, phase, drawn, width, height)
-    return _blit(canvas, artists, traj, phase[:2], drawn, index, times, (width, height))
+    return blit(canvas, artists, traj, phase[:2], drawn, index, times, (width, height))
 
 
 class _Artists(NamedTuple):
@@ -294,7 +294,7 @@ class _Artists(NamedTuple):
 def animation_figure(plant: Plant, traj: Trajectory, phase, drawn, width: int, height: int):
     """(canvas, the moving artists) of ``animate``'s figure, width x height pixels: the axes, labels, legend,
     reference lines and the faint whole path drawn, the moving artists empty and animated (drawn by
-    ``_blit`` alone). ``canvas.figure.axes``: the states' axes (top to bottom), the phase portrait, then
+    ``blit`` alone). ``canvas.figure.axes``: the states' axes (top to bottom), the phase portrait, then
     the tanks' (where the draw spec has them)."""
     from .drawspec import spec as draw_spec
 
@@ -433,7 +433,7 @@ def _fmt(value: float) -> str:
     return f"{value:.3g}"
 
 
-def _blit(canvas, artists: _Artists, traj: Trajectory, phase, drawn, index, times, size) -> list[np.ndarray]:
+def blit(canvas, artists: _Artists, traj: Trajectory, phase, drawn, index, times, size) -> list[np.ndarray]:
     """The frames, each ``size`` (width, height): frame k shows the run up to sample index[k] at the clock's
     times[k].
 

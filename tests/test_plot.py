@@ -221,7 +221,7 @@ def _figure(name, t_final, size=(640, 480)):
     u = cs.input(plant.grid(t_final)) if plant.inputs else None
     traj = plant.simulate(x0=cs.x0(), t_final=t_final, u=u)
     drawn = np.arange(len(traj.t))
-    canvas, artists = plot.animation_figure(plant, traj, plot._phase(plant, traj), drawn, *size)
+    canvas, artists = plot.animation_figure(plant, traj, plot.phase_coordinates(plant, traj), drawn, *size)
     canvas.draw()
     return plant, traj, canvas.figure, artists
 
@@ -301,7 +301,7 @@ def test_the_tanks_fill_with_their_levels(name):
     assert len(fig.axes) == 4 and not fig.axes[3].axison  # the tank panel, a drawing
     tanks = dynmodels.drawspec.spec(plant).tanks(traj)
     assert [t[0] for t in tanks] == ["h1", "h2"] and len(artists.water) == 2
-    plot._blit(fig.canvas, artists, traj, plot._phase(plant, traj)[:2], np.arange(len(traj.t)),
+    plot.blit(fig.canvas, artists, traj, plot.phase_coordinates(plant, traj)[:2], np.arange(len(traj.t)),
                np.array([len(traj.t) - 1]), np.array([t_final]), (320, 240))
     for rect, (state, top, _) in zip(artists.water, tanks):
         level = traj[state][-1]

@@ -95,9 +95,9 @@ import numpy as np
 from ..checkspec import CheckResult, CheckSpec
 from ..datasets import cascaded_tanks
 from ..drawspec import DrawSpec
-from ..errors import InputError, ParameterError, SimulationError
+from ..errors import InputError, ParameterError
 from ..params import Param
-from ..plant import OdePlant
+from ..plant import OdePlant, level_guard
 
 # A level in [-LEVEL_NOISE, 0) is the solver's rounding near an empty tank and is returned as 0 (V).
 LEVEL_NOISE = 1e-9
@@ -279,20 +279,9 @@ class CascadedTanks(OdePlant):
     def check_run(self, t, x, u):
         """Levels >= 0: rounding noise in [-LEVEL_NOISE, 0) is returned as 0; a level below that (a tank
         emptied by a negative pump voltage) raises SimulationError."""
-        low = x < 0
-        if not low.any():
-            return x
-        dry = x < -LEVEL_NOISE
-        if dry.any():
-            k, i = (int(v) for v in np.argwhere(dry)[0])
-            raise SimulationError(
-                f"{self.name}: {self.states[i]} = {float(x[k, i]):.6g} V < 0 at t = {t[k]:.6g} s: tank {i + 1} "
-                f"ran dry during the step from t = {t[k - 1]:.6g} s (h1 = {x[k - 1, 0]:.6g} V, h2 = "
-                f"{x[k - 1, 1]:.6g} V, u = {float(u[k - 1, 0]):.6g} V); a tank cannot hold negative water: a "
-                f"negative pump voltage must stop before the upper tank is empty", float(t[k - 1]), x[k - 1].copy())
-        x = x.copy()
-        x[low] = 0.0
-        return x
+        return level_guard(self, t, x, u, LEVEL_NOISE, ("V", "V"),
+                           "a tank cannot hold negative water: a negative pump voltage must stop before the upper "
+                           "tank is empty")
 
 
 class CascadedTanksCheck(CheckSpec):

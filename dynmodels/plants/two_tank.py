@@ -58,9 +58,9 @@ import numpy as np
 
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
-from ..errors import InputError, SimulationError
+from ..errors import InputError
 from ..params import Param
-from ..plant import OdePlant
+from ..plant import OdePlant, level_guard
 
 # A level in [-LEVEL_NOISE, 0) is the solver's rounding near an empty tank and is returned as 0 (m).
 LEVEL_NOISE = 1e-9
@@ -124,21 +124,9 @@ class TwoTank(OdePlant):
     def check_run(self, t, x, u):
         """Levels >= 0: rounding noise in [-LEVEL_NOISE, 0) is returned as 0; a level below that (a
         tank emptied by a negative q_i) raises SimulationError."""
-        low = x < 0
-        if not low.any():
-            return x
-        dry = x < -LEVEL_NOISE
-        if dry.any():
-            k, i = (int(v) for v in np.argwhere(dry)[0])
-            raise SimulationError(
-                f"{self.name}: {self.states[i]} = {float(x[k, i]):.6g} m < 0 at t = {t[k]:.6g} s: tank {i + 1} "
-                f"ran dry during the step from t = {t[k - 1]:.6g} s (h1 = {x[k - 1, 0]:.6g} m, h2 = "
-                f"{x[k - 1, 1]:.6g} m, q_i = {float(u[k - 1, 0]):.6g} m^3/s); a tank cannot hold negative "
-                f"water, and the model has no dry-tank switch: a negative q_i (the pump drawing water "
-                f"out) must stop before tank 1 is empty", float(t[k - 1]), x[k - 1].copy())
-        x = x.copy()
-        x[low] = 0.0
-        return x
+        return level_guard(self, t, x, u, LEVEL_NOISE, ("m", "m^3/s"),
+                           "a tank cannot hold negative water, and the model has no dry-tank switch: a negative "
+                           "q_i (the pump drawing water out) must stop before tank 1 is empty")
 
     def exact_step(self, x, u, h):
         cache = self.__dict__.setdefault("_zoh", {})  # a run has one step length (to rounding): few expm
