@@ -50,10 +50,11 @@
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -1.8" size="4 4 0.1" material="grid"/>
     <camera name="front" pos="0 -5 -0.3" xyaxes="1 0 0 0 0.05 1"/>
-    <!-- close (the videos'): from 3.55 m, 25 degrees right of the front and 20 above the spindle's middle
-         (0 0 -0.7), fovy 35: the arms, balls, spindle, flywheel, the valve and the load's arrow fill a 640x480
-         frame with a margin (from 3.25 m the flywheel's rim and the arrow touched its bottom edge) -->
-    <camera name="close" pos="1.41 -3.0235 0.514" xyaxes="0.9063 0.4226 0 -0.1445 0.31 0.9397" fovy="35"/>
+    <!-- close (the videos'): 25 degrees right of the front and 20 above, fovy 35, from 3.74 m and moved to its
+         right and up (the machine at the frame's left and low, the overlay's boxes top right over the empty
+         sky: dynmodels.plants.governor's overlay_right): the arms, balls, spindle, flywheel, the valve and the
+         load's arrow fill the frame's left three quarters with a margin, the swung-out arms below the boxes -->
+    <camera name="close" pos="1.781 -3.007 0.6702" xyaxes="0.9063 0.4226 0 -0.1445 0.31 0.9397" fovy="35"/>
     <!-- from the front right, on the camera's side, 28 degrees up, at the spindle's middle: the arms'
          shadows fall behind the flywheel onto the floor; a cone of 25 degrees, just wider than the
          machine, spends the shadow map on it -->

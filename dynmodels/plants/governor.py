@@ -190,6 +190,7 @@ class GovernorDrawSpec(DrawSpec):
 
     plant_class = Governor
     video_camera = "close"  # videos: the arms, balls and valve large enough to read
+    overlay_right = True  # the boxes top right: the spindle and the arms at the left of the frame
     ghost_label = "ball1"  # a flyball: the arm angle phi, where the book's design model parts
     link_radius = 0.06  # the arrow 3 cm wide, as the flywheel's spokes
     arrow_length = 0.8  # m, the arrow at the check box's full dtau (2000 N m)
