@@ -42,8 +42,9 @@
     <!-- the video's: from behind the motor's end, so that the screw's twist shows as its marks turn
          (seen from this side a mark turned 0 to 1.5 rad, the check run's, never points along the view);
          0.12 m further back along its view than at first (0.58 0.55 0.46), so that the motor's mount and its
-         torque arrow stay in the frame -->
-    <camera name="drive" pos="0.665 0.614 0.516" xyaxes="-0.602 0.799 0 -0.371 -0.28 0.885"/>
+         torque arrow stay in the frame, then moved 0.17 m to its left and 0.02 m down: the drive right of the
+         frame's middle and low, the screw's marks clear of the overlay's box at the top left -->
+    <camera name="drive" pos="0.7653 0.4648 0.5343" xyaxes="-0.602 0.799 0 -0.371 -0.28 0.885"/>
     <light name="key" pos="1.2 1.5 2" dir="-0.45 -0.55 -0.7"/>
     <!-- the motor's mount, the gearbox (gear N = N1/N2 inside) and the lead screw's bearing block -->
     <geom name="mount" class="stand" pos="0.3 0 -0.1" size="0.05 0.04 0.05"/>
