@@ -25,8 +25,10 @@
     <geom name="floor" type="plane" pos="0 0 -0.1" size="4 4 0.1" material="grid"/>
     <camera name="side" pos="0 -4 0.8" xyaxes="1 0 0 0 0 1"/>
     <!-- the video's: side on, a little from above, the car at the right (the leading edge: the road goes by
-         to the left) and a stretch of the road it has driven under the state overlay at the left -->
-    <camera name="road" pos="-0.5 -2.4 0.85" xyaxes="1 0 0 0 0.1 1"/>
+         to the left) and a stretch of the road it has driven under the state overlay at the left; from 3.07 m
+         and 0.9 m to the car's left (the body's end face shows), so that the whole body, 1 m long, stays
+         right of the overlay's box (its left end at 387 px, the box's right at 382) and inside the frame -->
+    <camera name="road" pos="-0.9036 -3.067 0.9808" xyaxes="1 0 0 0 0.1 1"/>
     <camera name="close" pos="1.2 -2.2 0.6" xyaxes="0.9 0.45 0 -0.1 0.2 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
     <body name="unsprung" pos="0 0 0.3">
