@@ -51,9 +51,11 @@
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -0.025" size="0.2 0.2 0.01" material="grid"/>
-    <!-- top: the stator (radius 0.03) fills three quarters of a 640x480 frame's height, a little right
-         of and below its middle, clear of the video's text box in the top-left corner -->
-    <camera name="top" pos="-0.006 0.002 0.09" xyaxes="1 0 0 0 1 0"/>
+    <!-- top: the stator (radius 0.03) fills three quarters of a 640x480 frame's height, right of and below
+         its middle (the camera 18 mm left of the axis, 7 mm towards the top and 98 mm up: the poles' sides show a
+         little), so that the rotor's teeth, 243 px across, pass clear of the video's boxes, the states' at
+         the top left and the legend's at the bottom left -->
+    <camera name="top" pos="-0.01833 0.007403 0.09783" xyaxes="1 0 0 0 1 0"/>
     <camera name="angle" pos="0 -0.09 0.08" xyaxes="1 0 0 0 0.65 0.75"/>
     <!-- nearly overhead, in a narrow cone: the shadows fall just beside the parts and stay sharp; dimmer
          than the default, which with the headlight would wash the colours out from straight above -->
