@@ -21,9 +21,11 @@
 
   <worldbody>
     <geom name="floor" type="plane" pos="0 0 -2.6" size="6 6 0.1" material="grid"/>
-    <!-- front (the videos'): 5 m out, level with the arm's reach, a little right of the hub: over the
-         gallery's run the arm sweeps theta from -0.64 to 1.72 with the load out to r = 1.49 -->
-    <camera name="front" pos="0.35 -5 0.3" xyaxes="1 0 0 0 0 1"/>
+    <!-- front (the videos'): 3.62 m out (160 px a metre at the hub), level, 0.575 m left of the hub and 0.41 m
+         above it: over the gallery's run the arm sweeps theta from -0.64 to 1.72 with the load out to r = 1.49,
+         up and to the right of the hub, which sits right of the frame's middle, so that the arm, its masses and
+         arrows stay right of the overlay's boxes at the left -->
+    <camera name="front" pos="-0.575 -3.62 0.406" xyaxes="1 0 0 0 0 1"/>
     <camera name="close" pos="0 -3.5 0.8" xyaxes="1 0 0 0 0.3 1"/>
     <light name="key" pos="0 -6 4" dir="0 1 -0.6"/>
     <geom name="hub" type="cylinder" size="0.1 0.06" zaxis="0 1 0" material="dark"/>
