@@ -165,8 +165,10 @@
       <light name="sun" mode="track" pos="10 12.5 25" dir="-0.4 -0.5 -1" cutoff="60" exponent="14"
              diffuse="0.4 0.4 0.4"/>
       <!-- videos (dynmodels.plants.vehicle.video_camera): behind, right and above, looking down at the car
-           and the lanes and the path around it, never at the horizon -->
-      <camera name="chase" mode="track" pos="-7.1 -2.4 6.86" xyaxes="0.301 -0.954 0 0.606 0.191 0.772"/>
+           and the lanes and the path around it, never at the horizon; 9.7 m from the car, which it keeps right
+           of the frame's middle, so that the car and its steering arrows stay clear of the overlay's box at
+           the top left -->
+      <camera name="chase" mode="track" pos="-7.17 -0.5834 6.681" xyaxes="0.301 -0.954 0 0.606 0.191 0.772"/>
       <!-- the plan of the lane change: the car right of centre, its path behind it -->
       <camera name="above" mode="track" pos="-6 0 25" xyaxes="1 0 0 0 1 0"/>
       <!-- a schematic car, narrower than its track so that the wheels show from above -->
