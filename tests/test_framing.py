@@ -48,6 +48,7 @@ def _sphere_directions(n: int = 96) -> np.ndarray:
 
 
 DIRS = _sphere_directions()
+ALONG = 9  # samples along a capsule's or cylinder's length and a box's edges: a share under a box means it
 RING = np.column_stack([np.cos(np.linspace(0, 2 * np.pi, 48, endpoint=False)),
                         np.sin(np.linspace(0, 2 * np.pi, 48, endpoint=False)), np.zeros(48)])
 
@@ -64,12 +65,16 @@ def surface_points(g) -> np.ndarray | None:
         local = size[0] * DIRS
     elif kind == Geom.mjGEOM_ELLIPSOID:
         local = size * DIRS
-    elif kind == Geom.mjGEOM_CAPSULE:
-        local = size[0] * DIRS + np.outer(np.sign(DIRS[:, 2]), [0, 0, size[2]])
-    elif kind == Geom.mjGEOM_CYLINDER:
-        local = np.vstack([size[0] * RING + [0, 0, size[2]], size[0] * RING - [0, 0, size[2]]])
-    elif kind == Geom.mjGEOM_BOX:
-        local = size * np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    elif kind == Geom.mjGEOM_CAPSULE:  # its two caps, and rings along its length
+        local = np.vstack([size[0] * DIRS + np.outer(np.sign(DIRS[:, 2]), [0, 0, size[2]]),
+                           *[size[0] * RING + [0, 0, z] for z in np.linspace(-size[2], size[2], ALONG)]])
+    elif kind == Geom.mjGEOM_CYLINDER:  # rings along its length, its two end rims among them
+        local = np.vstack([size[0] * RING + [0, 0, z] for z in np.linspace(-size[2], size[2], ALONG)])
+    elif kind == Geom.mjGEOM_BOX:  # points along its twelve edges
+        s = np.linspace(-1, 1, ALONG)
+        edges = [np.column_stack([s, np.full(ALONG, j), np.full(ALONG, k)])[:, np.roll([0, 1, 2], r)]
+                 for r in range(3) for j in (-1, 1) for k in (-1, 1)]
+        local = size * np.vstack(edges)
     elif kind in (Geom.mjGEOM_ARROW, Geom.mjGEOM_ARROW1, Geom.mjGEOM_ARROW2):
         # along its z from pos, size[2] * ARROW_DRAWN long: a shaft of radius size[0], then over the last
         # third a cone from 1.62 times that radius to its tip (measured on MuJoCo's segmentation image)
