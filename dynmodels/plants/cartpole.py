@@ -167,7 +167,7 @@ class CartPoleDrawSpec(DrawSpec):
     arrow_front = 0.0  # y of the arrow: the cart's middle plane, outside the cart, beside its leading face
     label_every = 5  # metres between the rail's labelled marks (the MJCF's tick5 marks)
     label_top = -0.14  # z of the labels' top: just under the rail, beside the long marks, against the sky
-    label_gap = 0.05  # m from a long mark to its label's left edge
+    label_gap = 0.14  # m from a long mark to its label's left edge: at 0.05 the mark read as a digit ("|0" as 10)
     digit_width = 0.065  # m; a digit is twice as high, its segments rods of digit_stroke
     digit_stroke = 0.012
     touching = (("cart", "rail"),)  # the cart rides its rail over the whole run
