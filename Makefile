@@ -32,8 +32,10 @@ demo: $(STAMP)
 
 # The registry's generated pages are renewed first, so that a new plant (its module and MJCF file) passes
 # with nothing else edited; commit what they change.
+# Two workers (pytest-xdist), a test file whole on one and the docs site's tests together (tests/conftest.py's
+# scheduler): the suite's minutes nearly halved on the 2-core machine.
 test: lint generated
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2
 
 # ruff, configured in pyproject.toml: zero findings, or make test stops here.
 lint: $(DEV_STAMP)

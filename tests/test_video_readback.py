@@ -60,11 +60,15 @@ def test_every_video_of_the_gallery_reads_back():
         poster = mediapy.read_image(path.with_suffix(".png"))[..., :3]
         assert len(video) == meta.num_images > 1 and meta.fps > 0, (path.name, meta)
         assert video.shape[1:] == (*meta.shape, 3) == poster.shape, (path.name, video.shape, poster.shape)
-        error = np.abs(video[len(video) // 2].astype(int) - poster)
-        # a rendered scene has edges, where H.264 rings: measured mean <= 1.7 and 99th percentile <= 7 of 255
-        # (the neighbouring frames of a moving scene: up to 9 and 65); a few isolated edge pixels go further
+        middle = len(video) // 2
+        error = np.abs(video[middle].astype(int) - poster)
+        # a rendered scene has edges, where H.264 rings: measured mean <= 2.9 of 255; the 99th percentile up to
+        # 41 where the ghost's 2-pixel saturated green outline loses its colour to yuv420p's halved chroma (a
+        # frame without it: 7), so the poster is told from its neighbours by the mean, which is least there
         p99 = np.percentile(error, 99)
-        assert error.mean() < 3 and p99 < 12, (path.name, float(error.mean()), p99)
+        assert error.mean() < 3.5 and p99 < 48, (path.name, float(error.mean()), p99)
+        beside = [np.abs(video[j].astype(int) - poster).mean() for j in (middle - 1, middle + 1)]
+        assert error.mean() < min(beside), (path.name, float(error.mean()), beside)
 
 
 def _top_level_boxes(path: Path) -> list[str]:
