@@ -251,9 +251,10 @@ def shots(plant, x0=None, seconds=None, u=None, fps=30, camera=None, ghost=False
     at each frame, from the same steps. No OpenGL context is needed: a test can project every geom
     through the camera (``scene.camera``) without rendering.
 
-    The arguments are ``frames``' (checked there); ``scene`` and ``option`` are the ``mujoco.MjvScene`` and
-    ``mujoco.MjvOption`` to fill (None: new ones, for the model ``shots`` renders, which is in each shot).
-    The same scene is refilled at every shot: read it before taking the next.
+    The arguments are ``frames``' (checked as there: InputError before any step); ``scene`` and ``option``
+    are the ``mujoco.MjvScene`` and ``mujoco.MjvOption`` to fill (None: new ones, for the model ``shots``
+    renders, which is in each shot). The same scene is refilled at every shot: read it before taking the
+    next.
 
     Examples
     --------
@@ -263,6 +264,10 @@ def shots(plant, x0=None, seconds=None, u=None, fps=30, camera=None, ghost=False
     >>> first.t, first.parts["model"][0]
     (0.0, 0)
     """
+    if not isinstance(plant, MujocoPlant):
+        raise InputError(f"plant: {getattr(plant, 'name', plant)!r} is not run by MuJoCo: its video is an "
+                         f"animated plot (dynmodels.plot.animate), with no scene to shoot")
+    fps = check_video_args(fps, (16, 16), seconds)[0]
     speed = video_speed(plant, speed)
     seconds = plant.t_final if seconds is None else float(seconds)
     run = _prepare_run(plant, x0, seconds, u, camera, ghost)

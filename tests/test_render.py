@@ -467,3 +467,14 @@ def test_a_1280x720_video_renders_whole():
     outline = np.all(images[-1] == render.GHOST_RGB, axis=2)
     widths = outline.sum(axis=1)[outline.any(axis=1)]
     assert np.median(widths) >= 3
+
+
+@pytest.mark.parametrize("name, kwargs, match", [
+    ("pendulum", {"fps": -1}, r"^fps must be a finite number > 0, got -1"),
+    ("pendulum", {"seconds": -2}, r"^seconds \(the video's length\) must be a finite number > 0"),
+    ("pendulum", {"camera": "nowhere"}, r"^camera must be one of \['front'"),
+    ("logistic", {}, r"^plant: 'logistic' is not run by MuJoCo"),
+])
+def test_shots_refuse_bad_arguments_before_any_step(name, kwargs, match):
+    with pytest.raises(dynmodels.InputError, match=match):
+        next(render.shots(dynmodels.load(name), **kwargs))
