@@ -67,7 +67,8 @@ class DrawSpec:
         part where the eye looks for a difference. None: no labels in the scene.
     video_seconds : float or None
         The simulated span of the plant's gallery video (``dynmodels tour``): as long as its dynamics need
-        (a few time constants, a full cycle). None: the tour's cap, min(t_final, 6 s).
+        (a few time constants, a full cycle), a property computed from ``self.plant``'s parameters where
+        they set it. None: the tour's cap, min(t_final, 6 s).
     curve_names : dict
         What an animated plot calls each state ({"x1": "prey"}), beside its name and unit; default: the name.
 

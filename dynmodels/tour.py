@@ -84,10 +84,13 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
 
 
 def video_length(plant, seconds: float) -> float:
-    """The simulated seconds of a plant's (or plant class's) video: its draw spec's ``video_seconds``, the time
-    its dynamics need (the tanks' time constants, a predator-prey cycle), else min(t_final, ``seconds``)."""
-    span = drawspec.spec_class(plant if isinstance(plant, type) else type(plant)).video_seconds
-    return min(plant.t_final, seconds) if span is None else float(span)
+    """The simulated seconds of a plant's (or plant class's: its defaults') video: its draw spec's
+    ``video_seconds``, the time its dynamics need from its parameters (the tanks' time constants, a
+    predator-prey cycle), else min(t_final, ``seconds``)."""
+    cls = plant if isinstance(plant, type) else type(plant)
+    if drawspec.spec_class(cls).video_seconds is None:  # a class attribute: no plant needs building
+        return min(plant.t_final, seconds)
+    return float(drawspec.spec(cls() if isinstance(plant, type) else plant).video_seconds)  # from its parameters
 
 
 def select(plants, field: str = "plants") -> tuple[str, ...]:

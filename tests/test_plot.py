@@ -212,6 +212,8 @@ def test_a_plot_video_spans_its_dynamics(name):
         assert measured <= bound, f"{name}: {measured:.6g} > {bound:.6g}"
     # a plant without video_seconds keeps the tour's cap; the video_seconds ignore it
     assert tour.video_length(dynmodels.load("pendulum"), 1.5) == 1.5
+    # the span follows a plant's own parameters: seven time constants 1/r of a faster logistic
+    assert tour.video_length(dynmodels.load("logistic", r=0.5), 6.0) == pytest.approx(14.0)
     assert tour.video_length(type(plant), 1.0) == pytest.approx(span)
 
 

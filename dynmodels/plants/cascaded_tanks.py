@@ -323,7 +323,10 @@ class CascadedTanksDrawSpec(DrawSpec):
     # Eight slow time constants 2 sqrt(h) / c of the check run's start (8 x 143 s with the defaults, to the
     # records' 4 s samples): the first two spills over the rim (172 and 512 s into it) and the levels' swing
     # with the pump.
-    video_seconds = float(np.ceil(8 * _slow_time(CascadedTanks(), CHECK_X0) / 4.0) * 4.0)
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(8 * _slow_time(self.plant, CHECK_X0) / 4.0) * 4.0)
+
     video_speed = 150.0  # 1144 s in 7.6 s of video
     curve_names = {"h1": "upper", "h2": "lower"}
 

@@ -114,7 +114,10 @@ class CompetingSpeciesDrawSpec(DrawSpec):
     plant_class = CompetingSpecies
     # Five slow time constants (5 x 6.8 with the defaults): the species end within e^-5 ~ 0.7 % of the way
     # from their start to the coexistence equilibrium.
-    video_seconds = float(np.ceil(5 * _slow_time(CompetingSpecies()) * 10) / 10)  # to 0.1, up
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(5 * _slow_time(self.plant) * 10) / 10)  # to 0.1, up
+
     video_speed = 5.0  # 34.2 in 6.8 s of video
     curve_names = {"x1": "species 1", "x2": "species 2"}
 

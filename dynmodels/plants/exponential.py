@@ -72,7 +72,10 @@ class ExponentialDrawSpec(DrawSpec):
 
     plant_class = Exponential
     # Four time constants 1/r (5.7 yr with the default r, a year a second): x grows e^4 ~ 55 times.
-    video_seconds = float(np.ceil(4.0 / Exponential().params["r"] * 10) / 10)  # to 0.1 yr, up
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(4.0 / self.plant.params["r"] * 10) / 10)  # to 0.1 yr, up
+
     curve_names = {"x": "population"}
 
 

@@ -63,7 +63,9 @@ class FirstOrderDrawSpec(DrawSpec):
 
     plant_class = FirstOrder
     # Six time constants 1/|a| (6 s with a = -1): x decays to e^-6 ~ 0.25 % of x0, in real time.
-    video_seconds = 6.0 / abs(FirstOrder().params["a"])
+    @property
+    def video_seconds(self) -> float:
+        return 6.0 / abs(self.plant.params["a"])
 
     def reference_lines(self, traj):
         """The equilibrium x = 0 (attracting for a < 0)."""

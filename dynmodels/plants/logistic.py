@@ -76,7 +76,10 @@ class LogisticDrawSpec(DrawSpec):
     plant_class = Logistic
     # Seven time constants 1/r (9.9 yr with the halibut's r): from K/4 the closed form is then within
     # 3 e^-7 ~ 0.3 % of K.
-    video_seconds = float(np.ceil(7.0 / Logistic().params["r"] * 10) / 10)  # to 0.1 yr, up
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(7.0 / self.plant.params["r"] * 10) / 10)  # to 0.1 yr, up
+
     video_speed = 1.25  # 9.9 yr in 7.9 s of video
     curve_names = {"x": "biomass"}
 

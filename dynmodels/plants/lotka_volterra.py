@@ -132,7 +132,10 @@ class LotkaVolterraDrawSpec(DrawSpec):
     plant_class = LotkaVolterra
     # 2.5 periods of the small cycles, 2 pi / sqrt(r1 r2) (18.1 with the defaults): the wide default orbit
     # (period 8.0) closes twice.
-    video_seconds = float(np.ceil(2.5 * _small_cycle(LotkaVolterra()) * 100) / 100)  # to 0.01, up
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(2.5 * _small_cycle(self.plant) * 100) / 100)  # to 0.01, up
+
     video_speed = 2.5  # 18.1 in 7.3 s of video
     curve_names = {"x1": "prey", "x2": "predator"}
 

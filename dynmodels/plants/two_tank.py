@@ -178,7 +178,10 @@ class TwoTankDrawSpec(DrawSpec):
     plant_class = TwoTank
     # Five slow time constants (5 x 215 s with Table 1.3, to 25 s): the levels end within e^-5 ~ 0.7 % of where
     # they settle, so the approach to steady state is seen whole.
-    video_seconds = float(np.ceil(5.0 / _slow_rate(TwoTank()) / 25.0) * 25.0)
+    @property
+    def video_seconds(self) -> float:
+        return float(np.ceil(5.0 / _slow_rate(self.plant) / 25.0) * 25.0)
+
     video_speed = 150.0  # 1075 s in 7.2 s of video
     curve_names = {"h1": "tank 1", "h2": "tank 2"}
 
