@@ -334,7 +334,7 @@ def _mujoco_frames(plant, x0, seconds, u, fps, size, camera, progress, ghost, ov
     out, n_frames = [], int(frame_count(seconds, fps, speed))
     with renderer:
         label = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, drawing.ghost_label) if drawing.ghost_label else -1
-        for shot in _shots(plant, *run, n_frames, fps, speed, renderer.scene, renderer._scene_option):
+        for shot in _shots(plant, *run, n_frames, fps, speed, renderer.scene, mujoco.MjvOption()):
             if shot.x_book is None:
                 image = renderer.render().copy()
             else:

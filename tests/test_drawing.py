@@ -974,7 +974,7 @@ def _ghost_geoms(plant, x_book, x_mujoco):
     with mujoco.Renderer(m, *GHOST_SIZE[::-1]) as r:
         r.update_scene(d)
         before = r.scene.ngeom
-        render.add_ghost(drawspec.spec(plant), m, gd, x_book, r.scene, r._scene_option, d,
+        render.add_ghost(drawspec.spec(plant), m, gd, x_book, r.scene, mujoco.MjvOption(), d,
                          render.free_coordinates(plant, x_book))
         geoms = [r.scene.geoms[i] for i in range(r.scene.ngeom)]
         dynamic = [g for g in geoms[:before] if g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC]
@@ -1008,7 +1008,7 @@ def test_the_quarter_cars_ghost_stands_on_mujocos_road():
     with mujoco.Renderer(m, *GHOST_SIZE[::-1]) as r:
         r.update_scene(d)
         before = r.scene.ngeom
-        render.add_ghost(drawspec.spec(p), m, gd, x, r.scene, r._scene_option, d, render.free_coordinates(p, x))
+        render.add_ghost(drawspec.spec(p), m, gd, x, r.scene, mujoco.MjvOption(), d, render.free_coordinates(p, x))
         geoms = [r.scene.geoms[i] for i in range(r.scene.ngeom)]
     solid = [np.array(g.pos) for g in geoms[:before] if g.category == mujoco.mjtCatBit.mjCAT_DYNAMIC]
     ghost = [np.array(g.pos) for g in geoms[before:]]
