@@ -25,7 +25,10 @@ from .plants import load, names, plant_class
 PAGE = gallery.MARKDOWN  # the page a merge reads its rows from
 
 
-def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plants=None,
+SECONDS = 6.0  # the cap on a MuJoCo plant's gallery run [s] (its t_final where shorter)
+
+
+def run(out="renders", fps=30.0, size=(640, 480), seconds=SECONDS, stream=None, plants=None,
         field: str = "output folder", ghost: bool = True) -> int:
     """The tour; returns the exit status. ``plants`` None: every plant, the gallery page rewritten;
     else those plants only (names, in any order), merged into the gallery in ``out`` (the page is
@@ -50,10 +53,7 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
         print(f"[{i}/{len(plants)}] {name}: checking", file=stream, flush=True)
         res = check.cross_check(plant)
         results += res
-        length = video_length(plant, seconds)
-        cs = spec(plant)
-        x0 = cs.x0()
-        u = cs.input(plant.grid(length)) if plant.inputs else None
+        x0, length, u = gallery_run(plant, seconds)
         print(f"[{i}/{len(plants)}] {name}: rendering", file=stream, flush=True)
         mujoco_plant = isinstance(plant, MujocoPlant)  # a ghost of the book's ODE over MuJoCo's run
         # at the draw spec's video_speed (frames' default): the stepper's 0.5 s run in slow motion, a 5 s video
@@ -81,6 +81,14 @@ def run(out="renders", fps=30.0, size=(640, 480), seconds=6.0, stream=None, plan
     if failed:
         print(f"\n{len(failed)} of {docs.plural(len(results), 'check')} FAILED", file=stream)
     return 1 if failed else 0
+
+
+def gallery_run(plant, seconds: float = SECONDS):
+    """(x0, length, u) of a plant's gallery video: its check run (the check state, and an input that
+    excites every channel, on the run's grid) over ``video_length``; u None for a plant without inputs."""
+    length = video_length(plant, seconds)
+    cs = spec(plant)
+    return cs.x0(), length, cs.input(plant.grid(length)) if plant.inputs else None
 
 
 def video_length(plant, seconds: float) -> float:

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import dynmodels
-from dynmodels import drawspec, render
+from dynmodels import drawspec, render, tour
 from dynmodels.checkspec import spec
 from dynmodels.plant import MujocoPlant
 from dynmodels.plants import names, plant_class
@@ -29,7 +29,6 @@ from dynmodels.plants import names, plant_class
 MUJOCO = [n for n in names() if issubclass(plant_class(n), MujocoPlant)]
 SIZE = (640, 480)  # the gallery's frame
 FPS = 30
-SECONDS = 6.0  # the tour's cap on a run's length (dynmodels.tour.run's seconds)
 EDGE_PX = 1.0  # a part may reach the frame's border by a pixel: the projection's own rounding
 COVERED = 0.25  # a moving part with a quarter of its outline under the overlay's text: a corner clipped reads
 CALIBRATION_PX = 2.5  # the sampled silhouette against MuJoCo's rasterised one: pixel centres, antialiasing
@@ -153,16 +152,14 @@ def gallery_shots(name: str) -> list:
     (what, pixels) and the touching/apart distances (copied out: ``shots`` refills one scene)."""
     plant = dynmodels.load(name)
     drawing = drawspec.spec(plant)
-    cs = spec(plant)
-    length = min(plant.t_final, SECONDS)
-    u = cs.input(plant.grid(length)) if plant.inputs else None
+    x0, length, u = tour.gallery_run(plant)
     ids = {n: mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_GEOM, n)
            for pair in drawing.touching + drawing.apart for n in pair[:2] if n != TRACE}
     missing = [n for n, i in ids.items() if i < 0]
     assert not missing, f"{name}: the draw spec names geoms the model lacks: {missing}"
     out = []
     speed = render.video_speed(plant, None)
-    for shot in render.shots(plant, x0=cs.x0(), seconds=length, u=u, fps=FPS, ghost=True):
+    for shot in render.shots(plant, x0=x0, seconds=length, u=u, fps=FPS, ghost=True):
         scene, framed = shot.scene, []
         boxes = render.overlay_rects(SIZE, drawing, shot.t, shot.x, shot.u, shot.x_book, speed,
                                      render.clock_decimals(speed, FPS))
@@ -206,10 +203,10 @@ def test_the_projection_is_the_renderers(name):
     geom's pixels lie within its projected box (to CALIBRATION_PX), and most of the boxes' sides match (a
     geom partly hidden behind another shows fewer pixels, never more: a rod's ends inside its balls)."""
     plant = dynmodels.load(name)
-    cs = spec(plant)
-    half = min(plant.t_final, SECONDS) / 2  # the gallery run's middle: its inputs' arrows drawn
-    u = cs.input(plant.grid(half)) if plant.inputs else None
-    *_, shot = render.shots(plant, x0=cs.x0(), seconds=half, u=u, fps=FPS)
+    x0, length, _ = tour.gallery_run(plant)
+    half = length / 2  # the gallery run's middle: its inputs' arrows drawn
+    u = spec(plant).input(plant.grid(half)) if plant.inputs else None
+    *_, shot = render.shots(plant, x0=x0, seconds=half, u=u, fps=FPS)
     m = shot.model
     with mujoco.Renderer(m, SIZE[1], SIZE[0], max_geom=render.MAX_GEOM) as r:
         r.enable_segmentation_rendering()

@@ -187,9 +187,10 @@ class QuarterCarDrawSpec(DrawSpec):
     link_radius = 0.05
     video_camera = "road"  # side on, the car at the right, the road it has driven at the left
     ghost_label = "body"  # the car body: z_s, what the suspension is for
+    tyre_box = 0.01  # m, the check box's |x3| = |z_u - z_r|: the tyre coil's full colour
     # the road never rises into the wheel but by the tyre's own deflection: the drawn wheel is rigid, the tyre
-    # spring k_t it stands for compresses by up to the check box's |z_u - z_r| (tyre_box, 1 cm)
-    apart = (("wheel", "trace", 0.01),)
+    # spring k_t it stands for compresses by up to the check box's |z_u - z_r|
+    apart = (("wheel", "trace", tyre_box),)
     # The book's quarter car has no forward speed: the road only rises and falls under the tyre (z_r). A
     # video draws the road heights it has passed as a profile going by at this speed, for drawing only.
     # 3 m/s: about one period of the check run's road (d = 0.5 sin 6t, 1.05 s) in view, and a road passed
@@ -207,7 +208,6 @@ class QuarterCarDrawSpec(DrawSpec):
     # m, the input arrows (F_a, d) at their check box's full scale (2000 N, 1 m/s): the check run's
     # 500 N and 0.5 m/s both 0.2-0.25 m
     arrow_lengths = (0.8, 0.5)
-    tyre_box = 0.01  # m, the check box's |x3| = |z_u - z_r|: the tyre coil's full colour
 
     def links(self, model, data):
         """What a video draws besides the geoms (Ex. 1.5, Fig. 1.27): the suspension's spring k_s and damper
