@@ -324,6 +324,20 @@ class Plant:
         raise InputError(f"{self.name} has no measurement {name!r}; its measurements: "
                          f"{', '.join(self.measurements) or 'none'} (a state is measured by its name)")
 
+    @classmethod
+    def unit(cls, name: str) -> str:
+        """The unit of the state or input ``name`` from ``conventions`` ("rad", "m^3/s"); "" for a pure
+        number ("1") or a name the plant does not declare.
+
+        Examples
+        --------
+        >>> import dynmodels
+        >>> dynmodels.load("pendulum").unit("theta_dot"), dynmodels.load("logistic").unit("x")
+        ('rad/s', '1e6 kg')
+        """
+        unit = getattr(cls, "conventions", {}).get(name, ("",))[0]
+        return "" if unit == "1" else unit
+
     def check_state(self, x: np.ndarray) -> None:
         """Check an initial state against the model's domain; the default accepts every finite state.
 

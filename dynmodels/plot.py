@@ -219,14 +219,8 @@ def font_scale(width: int, height: int) -> float:
     return min(width / 640, height / 480)
 
 
-def _unit_of(plant: Plant, name: str) -> str:
-    """A state's or input's unit from the plant's ``conventions``; "" where it is a pure number ("1")."""
-    unit = plant.conventions.get(name, ("1", ""))[0]
-    return "" if unit in ("1", "") else unit
-
-
 def _unit(plant: Plant, name: str) -> str:
-    unit = _unit_of(plant, name)
+    unit = plant.unit(name)
     return f" ({unit})" if unit else ""
 
 
@@ -375,7 +369,7 @@ def animation_figure(plant: Plant, traj: Trajectory, phase, drawn, width: int, h
     fig.text(0.01, 0.995, f"{plant.name}: {plant.title}\n{_citation(plant)}", ha="left", va="top",
              fontsize=11 * scale, linespacing=1.25)
     clock = fig.text(0.99, 1.0 - top + 0.005, "", ha="right", va="bottom", fontsize=11 * scale)
-    units = {name: f" {_unit_of(plant, name)}".rstrip() for name in (*plant.states, *plant.inputs)}
+    units = {name: f" {plant.unit(name)}".rstrip() for name in (*plant.states, *plant.inputs)}
     artists = _Artists(series, heads, trail, point, clock, water, levels, fills, inflow, units)
     for a in _moving(artists):
         a.set_animated(True)

@@ -666,8 +666,8 @@ def _overlay_texts(drawing, t, x, u, x_book, speed, decimals) -> list[tuple[list
 
 
 def _unit(plant, name: str) -> str:
-    unit = plant.conventions.get(name, ("",))[0] if plant.conventions else ""
-    return f" {unit}" if unit and unit != "-" else ""
+    unit = plant.unit(name)
+    return f" {unit}" if unit else ""
 
 
 def difference_line(plant, x, x_book) -> str:
