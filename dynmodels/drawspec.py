@@ -133,6 +133,11 @@ class DrawSpec:
         plant's first input fills the first. Default: none (no tank panel)."""
         return []
 
+    def material_rgb(self, name: str) -> tuple[float, float, float]:
+        """The rgb of the plant's MJCF material ``name``, for a ``legend`` that names a model's colours."""
+        model = self.plant.model
+        return tuple(float(c) for c in model.mat_rgba[model.material(name).id][:3])
+
     def links(self, model, data) -> list:
         """What a video draws at this instant besides the model's geoms, read from ``data`` (bodies,
         sites, ``data.ctrl``: the input held over the step): a list of (kind, p1, p2) between the world

@@ -252,11 +252,9 @@ class StepperDrawSpec(DrawSpec):
         phase's first pole (its second pole, the pair's other end, shows the opposite colour), blue for a
         negative one, grey for none, full colour at 12 V / R; the rotor's magnets (the MJCF's materials)
         red north, blue south."""
-        north, south = (tuple(float(c) for c in self.plant.model.mat_rgba[self.plant.model.material(name).id][:3])
-                        for name in ("north", "south"))
         return [("stator pole: phase current +", (1.0, 0.2, 0.2)), ("stator pole: phase current -", (0.2, 0.3, 1.0)),
-                ("stator pole: no current", (0.5, 0.5, 0.5)), ("rotor magnet: north", north),
-                ("rotor magnet: south", south)]
+                ("stator pole: no current", (0.5, 0.5, 0.5)), ("rotor magnet: north", self.material_rgb("north")),
+                ("rotor magnet: south", self.material_rgb("south"))]
 
     def decorate(self, model, data):
         """The stator poles coloured by their phase currents (red +, blue -; full colour at 12 V / R), the

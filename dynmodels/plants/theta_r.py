@@ -121,10 +121,8 @@ class ThetaRDrawSpec(DrawSpec):
     def legend(self):
         """Which ball is which: m1 (blue, the arm's colour) fixed at r1 on the arm's cylinder, the load m2
         (red) at the variable radius r on its piston (Example 1.3, Fig. 1.8)."""
-        m = self.plant.model
-        rgb = {name: tuple(float(c) for c in m.mat_rgba[m.material(name).id][:3]) for name in ("self", "effector")}
-        return [(f"m1, fixed at r1 = {self.plant.params['r1']:g} m", rgb["self"]),
-                ("m2, the load, at r", rgb["effector"])]
+        return [(f"m1, fixed at r1 = {self.plant.params['r1']:g} m", self.material_rgb("self")),
+                ("m2, the load, at r", self.material_rgb("effector"))]
 
     def links(self, model, data):
         """The two inputs of (1.33) where they act: the hub torque T_theta as the push it gives the arm at the
