@@ -16,13 +16,16 @@ from .plant import OdePlant
 
 class Population(OdePlant):
     """Base of the population plants: a plant defines ``growth(x)``, the per-capita rates g(x) of
-    x_dot = x * g(x), and inherits f, the log coordinates and the x0 >= 0 check."""
+    x_dot = x * g(x), and inherits f, the log coordinates and the x0 >= 0 check. ``growth``, like every
+    plant's f, is written once for numpy and JAX: its functions come from
+    ``dynmodels.namespace.array_namespace(x)``."""
 
     def growth(self, x: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
     def f(self, t, x, u):
-        return x * self.growth(x)  # x_dot = x g(x): the form of (1.80), (1.82), (1.85)-(1.86) and (1.89)
+        # x_dot = x g(x): the form of (1.80), (1.82), (1.85)-(1.86) and (1.89); for numpy and JAX arrays alike
+        return x * self.growth(x)
 
     def check_state(self, x):
         if (x < 0).any():

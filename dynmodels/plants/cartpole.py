@@ -67,6 +67,7 @@ import numpy as np
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
 from ..errors import InputError
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -118,20 +119,21 @@ class CartPole(MujocoPlant):
         spec.option.gravity = [0, 0, -p["g"]]
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         p = self.params
         m, M, l, g, mu_c = p["m"], p["M"], p["l"], p["g"], p["mu_c"]
         a = 1.0 / (m + M)  # the a of (1.74)
         x1, x2, _, x4 = x  # theta, theta_dot, x, x_dot
-        s, c = np.sin(x1), np.cos(x1)
-        f_c = mu_c * np.sign(x4)  # (1.62)
+        s, c = xp.sin(x1), xp.cos(x1)
+        f_c = mu_c * xp.sign(x4)  # (1.62); its derivative is 0 away from x_dot = 0 (check_linearizable)
         x1_dot = x2  # (1.78), first row
-        x2_dot = ((g * s - m * l * a * x2**2 * np.sin(2 * x1) / 2 - a * c * (u[0] - f_c))  # (1.78), second row
+        x2_dot = ((g * s - m * l * a * x2**2 * xp.sin(2 * x1) / 2 - a * c * (u[0] - f_c))  # (1.78), second row
                   / (4 * l / 3 - m * l * a * c**2))
         x3_dot = x4  # (1.78), third row
-        x4_dot = ((-m * a * g * np.sin(2 * x1) / 2 + 4 / 3 * a * m * l * x2**2 * s
+        x4_dot = ((-m * a * g * xp.sin(2 * x1) / 2 + 4 / 3 * a * m * l * x2**2 * s
                    + 4 * a / 3 * (u[0] - f_c))  # (1.78), fourth row
                   / (4 / 3 - m * a * c**2))
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def energy(self, x):
         p = self.params

@@ -96,6 +96,7 @@ from ..checkspec import CheckResult, CheckSpec
 from ..datasets import cascaded_tanks
 from ..drawspec import DrawSpec
 from ..errors import InputError, ParameterError
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import OdePlant, level_guard
 
@@ -181,17 +182,20 @@ class CascadedTanks(OdePlant):
         {'pump': 0.1486, 'between': 0.0982, 'spill': 0.0, 'out': 0.2256}
         """
         p = self.params
-        h1, h2 = np.asarray(x, dtype=float)
-        (v,) = np.asarray(u, dtype=float)
-        head = np.maximum(h1 - p["h1_max"], 0.0)
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
+        h1, h2 = xp.asarray(x, dtype=xp.float64)
+        (v,) = xp.asarray(u, dtype=xp.float64)
+        head = xp.maximum(h1 - p["h1_max"], 0.0)
         return {"pump": p["k_p"] * v,
-                "between": p["c1"] * np.sqrt(np.maximum(h1, 0.0)),  # an empty tank: no outflow
-                "spill": p["c_w"] * head * np.sqrt(head),
-                "out": p["c2"] * np.sqrt(np.maximum(h2, 0.0))}
+                "between": p["c1"] * _root(xp, h1),  # an empty tank: no outflow
+                "spill": p["c_w"] * head * _root(xp, head),
+                "out": p["c2"] * _root(xp, h2)}
 
     def f(self, t, x, u):
         p = self.params
-        if np.ndim(x) == 1:  # one state: Python floats, the columns' operations in their order (the same bits)
+        xp = array_namespace(x, u)
+        if xp is np and np.ndim(x) == 1:  # one state: Python floats, the columns' operations in their order (the
+            # same bits); JAX (dynmodels.autodiff) takes the columns' path with a state (2,) as well
             h1, h2, v = float(x[0]), float(x[1]), float(u[0])
             head = max(h1 - p["h1_max"], 0.0)
             between, spill = p["c1"] * math.sqrt(max(h1, 0.0)), p["c_w"] * head * math.sqrt(head)
@@ -203,7 +207,7 @@ class CascadedTanks(OdePlant):
         h1_dot = q["pump"] - q["between"] - q["spill"]
         # system description: x2_dot = k2 sqrt(x1) - k3 sqrt(x2) (k2 = r c1, k3 = c2), plus the spill's share
         h2_dot = p["r"] * (q["between"] + p["s"] * q["spill"]) - q["out"]
-        return np.array([h1_dot, h2_dot])
+        return stack(xp, [h1_dot, h2_dot])
 
     def measure(self, name, x):
         """``y``: the lower level as its sensor reads it, h2 + y_off saturated to [0, y_max] (V), of
@@ -282,6 +286,14 @@ class CascadedTanks(OdePlant):
         return level_guard(self, t, x, u, LEVEL_NOISE, ("V", "V"),
                            "a tank cannot hold negative water: a negative pump voltage must stop before the upper "
                            "tank is empty")
+
+
+def _root(xp, h):
+    """sqrt(max(h, 0)) of a head h (the orifices' and the weir's law): 0 at and below 0, where its derivative
+    is taken as 0 (xp.sqrt's at 0 is infinite, and inf * 0 would make a JAX derivative NaN below the rim); the
+    bits of sqrt(max(h, 0)) everywhere."""
+    dry = h <= 0
+    return xp.where(dry, 0.0, xp.sqrt(xp.where(dry, 1.0, h)))
 
 
 class CascadedTanksCheck(CheckSpec):

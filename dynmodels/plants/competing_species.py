@@ -47,6 +47,7 @@ import numpy as np
 
 from ..checkspec import CheckResult
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -84,11 +85,12 @@ class CompetingSpecies(Population):
     t_final = 20.0
 
     def growth(self, x):
+        xp = array_namespace(x)  # numpy, or jax.numpy (dynmodels.autodiff)
         r1, r2, c1, c2, a1, a2 = (self.params[k] for k in ("r1", "r2", "c1", "c2", "a1", "a2"))
         x1, x2 = x
         g1 = r1 - c1 * x1 - a1 * x2  # (1.85): x1_dot = (r1 - c1 x1 - a1 x2) x1
         g2 = r2 - c2 * x2 - a2 * x1  # (1.86): x2_dot = (r2 - c2 x2 - a2 x1) x2
-        return np.array([g1, g2])
+        return stack(xp, [g1, g2])
 
     def coexistence(self) -> np.ndarray | None:
         """The equilibrium with both species present if it exists and is stable (c1 c2 > a1 a2), else None."""

@@ -32,6 +32,7 @@ import numpy as np
 
 from ..checkspec import CheckResult
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -61,7 +62,7 @@ class Exponential(Population):
 
     def growth(self, x):
         r = self.params["r"]
-        return np.full_like(x, r)  # (1.80): x_dot = r x, so g(x) = r
+        return array_namespace(x).full_like(x, r)  # (1.80): x_dot = r x, so g(x) = r
 
     def exact_step(self, x, u, h):
         return x * np.exp(self.params["r"] * h)

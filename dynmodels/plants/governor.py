@@ -85,6 +85,7 @@ import numpy as np
 from .. import sim
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -151,24 +152,26 @@ class Governor(MujocoPlant):
                          qvel[..., 0] / self.params["N"]], axis=-1)
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         m, g, b, N, I, kappa, tau = (self.params[k] for k in ("m", "g", "b", "N", "I", "kappa", "tau"))
         x1, x2, x3 = x  # phi, phi_dot, omega
         (dtau,) = u
         x1_dot = x2  # (1.38), first row
-        x2_dot = 0.5 * N**2 * x3**2 * np.sin(2 * x1) - g * np.sin(x1) - b / m * x2  # (1.38), second row
-        x3_dot = (kappa * np.cos(x1) - tau - dtau) / I  # (1.38), third row, with the load step dtau
-        return np.array([x1_dot, x2_dot, x3_dot])
+        x2_dot = 0.5 * N**2 * x3**2 * xp.sin(2 * x1) - g * xp.sin(x1) - b / m * x2  # (1.38), second row
+        x3_dot = (kappa * xp.cos(x1) - tau - dtau) / I  # (1.38), third row, with the load step dtau
+        return stack(xp, [x1_dot, x2_dot, x3_dot])
 
     def f_truth(self, t, x, u):
+        xp = array_namespace(x, u)
         m, N, I, kappa, tau = (self.params[k] for k in ("m", "N", "I", "kappa", "tau"))
         x1, x2, x3 = x  # phi, phi_dot, omega
         (dtau,) = u
         x1_dot, x2_dot, _ = self.f(t, x, u)  # (1.38), first and second rows: each arm obeys them exactly
-        s, c, n2m = np.sin(x1), np.cos(x1), N**2 * m
+        s, c, n2m = xp.sin(x1), xp.cos(x1), N**2 * m
         # the spindle's angular momentum holds the weights' too (the module docstring's Lagrange equation):
         # (I + 2 m N^2 sin^2 x1) x3_dot = kappa cos(x1) - tau - dtau - 4 m N^2 sin(x1) cos(x1) x2 x3
         x3_dot = (kappa * c - tau - dtau - 4 * n2m * s * c * x2 * x3) / (I + 2 * n2m * s * s)
-        return np.array([x1_dot, x2_dot, x3_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot])
 
     def energy(self, x):
         """T + V of the truth model: 1/2 (I + 2 m N^2 sin^2 phi) omega^2 + m phi_dot^2 - 2 m g cos phi."""

@@ -52,6 +52,7 @@ import numpy as np
 
 from ..checkspec import CheckResult
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..population import Population, PopulationCheck
 
@@ -83,11 +84,12 @@ class LotkaVolterra(Population):
     t_final = 20.0  # about 2.5 cycles of the default orbit
 
     def growth(self, x):
+        xp = array_namespace(x)  # numpy, or jax.numpy (dynmodels.autodiff)
         r1, r2, d, e = (self.params[k] for k in ("r1", "r2", "d", "e"))
         x1, x2 = x  # prey, predator
         g1 = r1 - d * x2  # (1.89), first row: x1_dot = (r1 - d x2) x1
         g2 = -r2 + e * x1  # (1.89), second row: x2_dot = (-r2 + e x1) x2
-        return np.array([g1, g2])
+        return stack(xp, [g1, g2])
 
     def equilibrium(self) -> np.ndarray:
         p = self.params

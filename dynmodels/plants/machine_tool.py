@@ -55,6 +55,7 @@ import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -111,6 +112,7 @@ class MachineTool(MujocoPlant):
         screw.wrap_joint("theta_l", -1.0)
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         I_m, I_l, c_m, c_l, k, N = (self.params[name] for name in ("I_m", "I_l", "c_m", "c_l", "k", "N"))
         x1, x2, x3, x4 = x  # theta_m, theta_m_dot, theta_l, theta_l_dot
         (tau_m,) = u
@@ -119,7 +121,7 @@ class MachineTool(MujocoPlant):
         x2_dot = (tau_m - c_m * x2 - N * twist) / I_m  # Ex. 1.6: the motor shaft
         x3_dot = x4  # Ex. 1.6
         x4_dot = (twist - c_l * x4) / I_l  # Ex. 1.6: the load
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def energy(self, x):
         p = self.params

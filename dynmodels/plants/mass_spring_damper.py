@@ -28,10 +28,10 @@ from the default x0 = (0.1, 0), released 0.1 m from rest; the order checks run 4
 2 ms (Euler). The derivative check's box: |x| <= 0.5 m, |x_dot| <= 5 m/s, |F| <= 50 N.
 """
 
-import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -71,12 +71,13 @@ class MassSpringDamper(MujocoPlant):
         joint.stiffness[0], joint.damping[0] = p["K"], p["B"]
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         M, B, K = self.params["M"], self.params["B"], self.params["K"]
         x1, x2 = x  # x, x_dot
         (F,) = u
         x1_dot = x2  # Ex. 1.9
         x2_dot = (F - B * x2 - K * x1) / M  # Ex. 1.9: M x_ddot + B x_dot + K x = F
-        return np.array([x1_dot, x2_dot])
+        return stack(xp, [x1_dot, x2_dot])
 
     def energy(self, x):
         p = self.params

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -74,10 +75,11 @@ class Pendulum(MujocoPlant):
         spec.option.gravity = [0, 0, -g]
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         M, l, g = self.params["M"], self.params["l"], self.params["g"]
         theta, theta_dot = x
-        theta_ddot = -g / l * np.sin(theta) + u[0] / (M * l * l)  # Ex. 1.2, plus the hub torque u
-        return np.array([theta_dot, theta_ddot])
+        theta_ddot = -g / l * xp.sin(theta) + u[0] / (M * l * l)  # Ex. 1.2, plus the hub torque u
+        return stack(xp, [theta_dot, theta_ddot])
 
     def energy(self, x):
         M, l, g = self.params["M"], self.params["l"], self.params["g"]

@@ -54,6 +54,7 @@ import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DPI, REF_STYLE, SIM_STYLE, DrawSpec, abs_error
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -118,6 +119,7 @@ class QuarterCar(MujocoPlant):
                         axis=-1)
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         m_s, m_u, k_s, b_s, k_t = (self.params[k] for k in ("m_s", "m_u", "k_s", "b_s", "k_t"))
         x1, x2, x3, x4 = x  # z_s - z_u, z_s_dot, z_u - z_r, z_u_dot
         F_a, d = u  # the book's u = F_a, and the road velocity d = z_r_dot
@@ -126,7 +128,7 @@ class QuarterCar(MujocoPlant):
         x2_dot = (-spring + F_a) / m_s  # Ex. 1.5: the sprung mass
         x3_dot = x4 - d  # Ex. 1.5: the tyre deflection's rate
         x4_dot = (spring - k_t * x3 - F_a) / m_u  # Ex. 1.5: the unsprung mass
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def energy(self, x):
         p = self.params

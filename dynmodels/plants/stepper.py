@@ -76,6 +76,7 @@ import numpy as np
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
 from ..errors import InputError, SimulationError
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -150,17 +151,18 @@ class Stepper(MujocoPlant):
         return np.stack([qpos[..., 0], qvel[..., 0], act[..., 0], act[..., 1]], axis=-1)
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         p = self.params
         R, L, K_b, I, B, R_t = (p[k] for k in ("R", "L", "K_b", "I", "B", "R_t"))
         x1, x2, x3, x4 = x  # theta, omega, i_a, i_b
         v_a, v_b = u
-        s, c = np.sin(R_t * x1), np.cos(R_t * x1)
+        s, c = xp.sin(R_t * x1), xp.cos(R_t * x1)
         # (1.61) with its K1 = B/I, K2 = K_b/I, K3 = R_t, K4 = K_b/L, K5 = R/L, u1 = v_a/L, u2 = v_b/L
         x1_dot = x2  # (1.61), first row
         x2_dot = (-B * x2 - K_b * x3 * s + K_b * x4 * c) / I  # (1.61), second row
         x3_dot = (K_b * x2 * s - R * x3 + v_a) / L  # (1.61), third row
         x4_dot = (-K_b * x2 * c - R * x4 + v_b) / L  # (1.61), fourth row
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def energy(self, x):
         """Kinetic plus magnetic energy, 1/2 I omega^2 + 1/2 L (i_a^2 + i_b^2): conserved with v = 0 in the

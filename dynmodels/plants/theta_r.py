@@ -41,6 +41,7 @@ import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant, point_inertia
 
@@ -86,16 +87,17 @@ class ThetaR(MujocoPlant):
         spec.option.gravity = [0, 0, -p["g"]]
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         p = self.params
         m1, r1, m2, g = p["m1"], p["r1"], p["m2"], p["g"]
         z1, z2, z3, z4 = x  # theta, theta_dot, r, r_dot
         u1, u2 = u  # T_theta, F_r
         z1_dot = z2  # (1.33), first row
-        z2_dot = ((-2 * m2 * z2 * z3 * z4 - g * np.cos(z1) * (m1 * r1 + m2 * z3) + u1)  # (1.33), second row
+        z2_dot = ((-2 * m2 * z2 * z3 * z4 - g * xp.cos(z1) * (m1 * r1 + m2 * z3) + u1)  # (1.33), second row
                   / (m1 * r1**2 + m2 * z3**2))
         z3_dot = z4  # (1.33), third row
-        z4_dot = z2**2 * z3 - g * np.sin(z1) + u2 / m2  # (1.33), fourth row
-        return np.array([z1_dot, z2_dot, z3_dot, z4_dot])
+        z4_dot = z2**2 * z3 - g * xp.sin(z1) + u2 / m2  # (1.33), fourth row
+        return stack(xp, [z1_dot, z2_dot, z3_dot, z4_dot])
 
     def energy(self, x):
         p = self.params

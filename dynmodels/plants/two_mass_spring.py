@@ -36,6 +36,7 @@ import numpy as np
 
 from ..checkspec import CheckSpec
 from ..drawspec import DrawSpec
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -78,12 +79,13 @@ class TwoMassSpring(MujocoPlant):
         spec.tendon("spring").stiffness[0] = p["k"]
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         m1, m2, k = self.params["m1"], self.params["m2"], self.params["k"]
         x1, x1_dot, x2, x2_dot = x
         stretch = k * (x1 - x2)  # the spring's force k (x1 - x2)
         x1_ddot = (u[0] - stretch) / m1  # Ex. 1.8: m1 x1_ddot = u - k (x1 - x2)
         x2_ddot = stretch / m2  # Ex. 1.8: m2 x2_ddot = k (x1 - x2)
-        return np.array([x1_dot, x1_ddot, x2_dot, x2_ddot])
+        return stack(xp, [x1_dot, x1_ddot, x2_dot, x2_ddot])
 
     def energy(self, x):
         p = self.params

@@ -59,6 +59,7 @@ import numpy as np
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
 from ..errors import InputError
+from ..namespace import array_namespace, stack
 from ..params import Param
 from ..plant import OdePlant, level_guard
 
@@ -107,13 +108,14 @@ class TwoTank(OdePlant):
         return A, np.array([[1 / A1], [0.0]])
 
     def f(self, t, x, u):
-        (A1, A2), R1, R2 = self.areas, self.params["R1"], self.params["R2"]
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
+        (A1, A2), R1, R2 = self.areas, self.params["R1"], self.params["R2"]  # areas: read from D1, D2 each call
         h1, h2 = x
         (q_i,) = u
         q = (h1 - h2) / R1  # Ex. 1.4: the valve's flow
         h1_dot = (q_i - q) / A1  # Ex. 1.4: q_i - q = A1 h1_dot
         h2_dot = (q - h2 / R2) / A2  # Ex. 1.4: q - q_o = A2 h2_dot, q_o = h2/R2
-        return np.array([h1_dot, h2_dot])
+        return stack(xp, [h1_dot, h2_dot])
 
     def check_state(self, x):
         if (x < 0).any():

@@ -86,6 +86,7 @@ import numpy as np
 from ..checkspec import CheckResult, CheckSpec
 from ..drawspec import DrawSpec
 from ..errors import InputError
+from ..namespace import array_namespace, is_number, stack
 from ..params import Param
 from ..plant import MujocoPlant
 
@@ -197,9 +198,16 @@ class Vehicle(MujocoPlant):
     def tyre(self, alpha, C):
         """Lateral force of one tyre at slip alpha (linear, or the magic formula when F_peak > 0)."""
         D, shape = self.params["F_peak"], self.params["C_shape"]
-        return C * alpha if D == 0 else D * np.sin(shape * np.arctan(C / (shape * D) * alpha))
+        xp = array_namespace(alpha, D)
+        if is_number(D):  # a number: the tyre model is chosen once, in Python (F_peak = 0: the book's linear tyre)
+            return C * alpha if D == 0 else _magic_formula(xp, alpha, C, D, shape)
+        # a traced F_peak (dynmodels.autodiff's gradient): both branches, the unused magic formula at a peak of 1
+        # rather than 0, so that its derivative holds no 0/0
+        linear = D == 0
+        return xp.where(linear, C * alpha, _magic_formula(xp, alpha, C, xp.where(linear, 1.0, D), shape))
 
     def f(self, t, x, u):
+        xp = array_namespace(x, u)  # numpy, or jax.numpy (dynmodels.autodiff)
         p = self.params
         C_af, C_ar, l1, l2, m, I_z, v_x = (p[k] for k in ("C_af", "C_ar", "l1", "l2", "m", "I_z", "v_x"))
         x1, x2, x3, _ = x  # y_dot, theta, omega_z, Y
@@ -212,23 +220,24 @@ class Vehicle(MujocoPlant):
                   - (2 * l1**2 * C_af + 2 * l2**2 * C_ar) / (I_z * v_x) * x3
                   + 2 * l1 * C_af / I_z * delta_f - 2 * l2 * C_ar / I_z * delta_r)  # (1.54), third row: (1.51)
         x4_dot = -x1 - v_x * x2  # (1.54), fourth row: (1.52) to small angles
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def f_truth(self, t, x, u):
+        xp = array_namespace(x, u)
         p = self.params
         l1, l2, m, I_z, v_x = (p[k] for k in ("l1", "l2", "m", "I_z", "v_x"))
         x1, x2, x3, _ = x  # y_dot, theta, omega_z, Y
         delta_f, delta_r = u
-        alpha_f = delta_f - np.arctan2(l1 * x3 + x1, v_x)  # (1.46), exact
-        alpha_r = delta_r + np.arctan2(l2 * x3 - x1, v_x)  # (1.47), exact
+        alpha_f = delta_f - xp.atan2(l1 * x3 + x1, v_x)  # (1.46), exact
+        alpha_r = delta_r + xp.atan2(l2 * x3 - x1, v_x)  # (1.47), exact
         F_f = 2 * self.tyre(alpha_f, p["C_af"])  # 2 F_yf: (1.44), or the magic formula
         F_r = 2 * self.tyre(alpha_r, p["C_ar"])  # 2 F_yr: (1.45), or the magic formula
-        lateral = F_f * np.cos(delta_f) + F_r * np.cos(delta_r)  # along the book's y (right)
+        lateral = F_f * xp.cos(delta_f) + F_r * xp.cos(delta_r)  # along the book's y (right)
         x1_dot = lateral / m - v_x * x3  # (1.42): m (y_ddot + v_x omega_z) = the lateral forces
         x2_dot = x3  # theta = psi (1.53)
-        x3_dot = (l1 * F_f * np.cos(delta_f) - l2 * F_r * np.cos(delta_r)) / I_z  # (1.43)
-        x4_dot = -v_x * np.sin(x2) - x1 * np.cos(x2)  # (1.52), exact
-        return np.array([x1_dot, x2_dot, x3_dot, x4_dot])
+        x3_dot = (l1 * F_f * xp.cos(delta_f) - l2 * F_r * xp.cos(delta_r)) / I_z  # (1.43)
+        x4_dot = -v_x * xp.sin(x2) - x1 * xp.cos(x2)  # (1.52), exact
+        return stack(xp, [x1_dot, x2_dot, x3_dot, x4_dot])
 
     def exercise_ss(self):
         """Exercise 1.7's model: states (y_dot, theta_dot), input delta_f, output theta_dot (small angles)."""
@@ -264,6 +273,12 @@ class Vehicle(MujocoPlant):
         first = self.lane_change(t, delta, period, t_on)
         back = self.lane_change(t, -delta, period, t_on + period + dwell)
         return first + back
+
+
+def _magic_formula(xp, alpha, C, D, shape):
+    """Pacejka's magic formula F_y = D sin(shape atan(B alpha)), B = C / (shape D): the slope C at 0 (the
+    cornering stiffness), the peak D."""
+    return D * xp.sin(shape * xp.atan(C / (shape * D) * alpha))
 
 
 class VehicleDrawSpec(DrawSpec):
