@@ -611,10 +611,11 @@ class Plant:
         """Raise InputError where f has no derivative at (x, u) (the cart-pole's Coulomb friction at rest);
         ``linearize`` and ``ss`` call it. Default: f is smooth everywhere."""
 
-    def linearize(self, x, u=None, model: str = "book", *, source: str | None = None
+    def linearize(self, x, u=None, model: str = "book", *, method: str = "central", source: str | None = None
                   ) -> tuple[np.ndarray, np.ndarray]:
-        """(A, B) of x_dot = f(x, u) at the operating point (x, u), by central differences (error about
-        1e-9 relative).
+        """(A, B) of x_dot = f(x, u) at the operating point (x, u): by central differences (error about
+        1e-9 relative), or exactly (``method="exact"``: JAX's forward-mode derivative of the same f,
+        ``dynmodels.autodiff.jacobians``; the extra ``pip install dynmodels[jax]``).
 
         Parameters
         ----------
@@ -626,6 +627,9 @@ class Plant:
             "book" differentiates the book's ODE, "truth" the exact equations of the MuJoCo model
             (``f_truth``), "mujoco" the MuJoCo model itself (MuJoCo plants): the choice ``reference``
             and ``rhs`` name ``model`` too.
+        method : {"central", "exact"}, default "central"
+            "central": central differences (relative step 1e-6); "exact": ``jax.jacfwd`` of f, for the
+            models "book" and "truth" (MuJoCo's model is C code: it is differenced).
         source : str, optional
             Deprecated: the old name of ``model`` (a DeprecationWarning).
 
@@ -640,8 +644,10 @@ class Plant:
         ------
         InputError
             A bad x or u, an input for a plant without inputs, a point where f has no derivative
-            (``check_linearizable``), an unknown model, "mujoco" for a plant that is not MuJoCo's, or
-            ``model`` and ``source`` both given and different.
+            (``check_linearizable``), an unknown model or method, "mujoco" for a plant that is not
+            MuJoCo's, "exact" with "mujoco", or ``model`` and ``source`` both given and different.
+        DynmodelsError
+            ``method="exact"`` without JAX (the extra ``pip install dynmodels[jax]``).
 
         Examples
         --------
@@ -654,12 +660,21 @@ class Plant:
         if source is not None:
             warnings.warn("linearize(source=...) is deprecated; use model=", DeprecationWarning, stacklevel=2)
             model = _renamed(model, source)
+        if method not in ("central", "exact"):
+            raise InputError(f"method must be 'central' (central differences) or 'exact' (JAX), got {method!r}")
         x, u = self._operating_point(x, u)
         self.check_linearizable(x, u)
         rhs = {"book": lambda xx, uu: self.f(0.0, xx, uu), "truth": lambda xx, uu: self.f_truth(0.0, xx, uu),
                "mujoco": self._mujoco_rhs}.get(model)
         if rhs is None:
             raise InputError(f"model must be 'book', 'truth' or 'mujoco', got {model!r}")
+        if method == "exact":
+            if model == "mujoco":
+                raise InputError("method='exact' differentiates the equations in Python (model 'book' or 'truth'); "
+                                 "model='mujoco' is MuJoCo's C code: use method='central'")
+            from . import autodiff  # here: JAX is an extra, imported only when asked for
+
+            return autodiff.jacobians(self, x, u, model)
 
         return (_reference.central_jacobian(lambda xx: rhs(xx, u), x, len(x)),
                 _reference.central_jacobian(lambda uu: rhs(x, uu), u, len(x)))
@@ -667,7 +682,8 @@ class Plant:
     def _mujoco_rhs(self, x, u):
         raise InputError(f"{self.name} is not a MuJoCo plant; use model='book'")
 
-    def ss(self, x, u=None, model: str = "book", outputs=None, *, source: str | None = None):
+    def ss(self, x, u=None, model: str = "book", outputs=None, *, method: str = "central",
+           source: str | None = None):
         """A python-control ``StateSpace`` of the linearization at (x, u) (``linearize``), with the
         plant's state, input and output names.
 
@@ -681,6 +697,8 @@ class Plant:
             What is differentiated, as in ``linearize``.
         outputs : str or sequence of str, optional
             State names for the output y = C x; None: the book's outputs (``outputs``), else every state.
+        method : {"central", "exact"}, default "central"
+            How (A, B) are found, as in ``linearize``.
         source : str, optional
             Deprecated: the old name of ``model`` (a DeprecationWarning).
 
@@ -693,7 +711,7 @@ class Plant:
         ------
         InputError
             The plant has no inputs (``linearize(x)`` gives its A), an output that is not a state name, or
-            a bad x, u or model.
+            a bad x, u, model or method.
 
         Examples
         --------
@@ -710,7 +728,7 @@ class Plant:
         if not self.inputs:
             raise InputError(f"{self.name} has no inputs, and python-control's StateSpace needs one; "
                              f"linearize(x) gives its A")
-        A, B = self.linearize(x, u, model)
+        A, B = self.linearize(x, u, model, method=method)
         if isinstance(outputs, str):  # one name, not its letters
             outputs = (outputs,)
         outputs = tuple(outputs or self.outputs or self.states)

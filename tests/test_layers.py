@@ -20,9 +20,9 @@ PACKAGE = ROOT / "dynmodels"
 LAYERS = [
     ["dynmodels.errors", "dynmodels.version"],
     ["dynmodels.limits", "dynmodels.params", "dynmodels.files", "dynmodels.hooks", "dynmodels.mjwarn",
-     "dynmodels.plugins"],
+     "dynmodels.plugins", "dynmodels.namespace"],
     ["dynmodels.inputs", "dynmodels.trajectory", "dynmodels.stability", "dynmodels.datasets"],
-    ["dynmodels.reference", "dynmodels.reference.*", "dynmodels.sim"],
+    ["dynmodels.reference", "dynmodels.reference.*", "dynmodels.sim", "dynmodels.autodiff"],
     ["dynmodels.plant"],
     ["dynmodels.checkspec", "dynmodels.drawspec", "dynmodels.population"],
     ["dynmodels.plants.*"],
