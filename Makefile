@@ -72,7 +72,11 @@ install-check: $(DEV_STAMP)
 	cd build && install-check/bin/dynmodels --version && install-check/bin/dynmodels list \
 	  && install-check/bin/dynmodels check pendulum stepper
 	build/install-check/bin/python -c "import importlib.util as u, sys; extra = [m for m in ('ray', 'playwright', \
-	  'hypothesis', 'ruff', 'pytest', 'mkdocs') if u.find_spec(m)]; sys.exit(f'the runtime pulled {extra}' if extra else 0)"
+	  'hypothesis', 'ruff', 'pytest', 'mkdocs', 'jax', 'mujoco.mjx') if u.find_spec(m)]; \
+	  sys.exit(f'the runtime pulled {extra}' if extra else 0)"
+	# every module imports without the extras (those import Ray and JAX where they are used)
+	cd build && install-check/bin/python -c "import importlib, pkgutil, dynmodels; [importlib.import_module(m.name) \
+	  for m in pkgutil.walk_packages(dynmodels.__path__, 'dynmodels.') if m.name != 'dynmodels.__main__']"
 	du -sh build/install-check
 
 clean:

@@ -717,6 +717,20 @@ def _initial_rows(plant, m, X0, t0) -> np.ndarray:
     return rows
 
 
+def _layout_groups(models, sizes) -> list[tuple[int, slice]]:
+    """(first plant, its rows) of each run of consecutive plants whose models one ``mujoco.rollout`` call
+    takes together, with MjData of the first one's model. From mujoco 4.2 rollout refuses models and data
+    whose plugin configuration differs ("not the same mjData layout"): the plugin plants' parameters are
+    plugin attributes, so a sweep's models differ there, and models of one class differ nowhere else."""
+    groups, first, start = [], 0, 0
+    for i in range(1, len(models) + 1):
+        if i == len(models) or not np.array_equal(models[i].plugin_attr, models[first].plugin_attr):
+            stop = start + sum(sizes[first:i])
+            groups.append((first, slice(start, stop)))
+            first, start = i, stop
+    return groups
+
+
 def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads):
     """[(x, u, rows)] per plant of open-loop runs: every (plant, run) row in one pool rollout.
 
@@ -740,9 +754,11 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
             row_models += [m] * size
             r += size
         runner = _pool_rollout(threads)
-        datas = _pool_datas(plants[0], max(1, runner.nthread))
-        runner.rollout(row_models, datas, init, control, control_spec=_CTRL, skip_checks=True,
-                       nstep=n_full + 1, state=states, chunk_size=_chunk(total, runner.nthread))
+        for first, rows in _layout_groups(models, sizes):
+            n = rows.stop - rows.start
+            runner.rollout(row_models[rows], _pool_datas(plants[first], max(1, runner.nthread)), init[rows],
+                           control[rows], control_spec=_CTRL, skip_checks=True, nstep=n_full + 1,
+                           state=states[rows], chunk_size=_chunk(n, runner.nthread))
     out, r = [], 0
     for i, (p, m, (X0, _, _, held), size) in enumerate(zip(plants, models, prepared, sizes)):
         rows = np.empty((size, len(t), nstate))

@@ -7,7 +7,12 @@
 <mujoco model="cartpole">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
 
-  <option timestep="0.001" integrator="RK4" gravity="0 0 -9.8" tolerance="1e-12"/>
+  <!-- warmstart off: from MuJoCo 4.1 an RK4 stage's Newton solve starts from the step's warm start and stops
+       short of the friction row's exact force (the RK4 error at 5 ms grew from 4.1e-8 to 7.1e-8, and
+       its order fell to 3.2); a cold start solves that single row exactly, as 4.0.1 did -->
+  <option timestep="0.001" integrator="RK4" gravity="0 0 -9.8" tolerance="1e-12">
+    <flag warmstart="disable"/>
+  </option>
 
   <include file="common/visual.xml"/>
   <include file="common/skybox.xml"/>

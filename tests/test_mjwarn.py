@@ -28,7 +28,7 @@ def run_python(code, cwd, timeout=120):
 
 
 def test_mujoco_prints_and_logs_warnings_without_a_handler(tmp_path):
-    """The control experiment: MuJoCo 4.0.1's own handler writes 'WARNING: ...' (to stderr, measured)
+    """The control experiment: MuJoCo's own handler (4.0.1 and 4.2.0) writes 'WARNING: ...' (to stderr, measured)
     and appends to MUJOCO_LOG.TXT in the current directory."""
     done = run_python(f"""
         import mujoco, numpy as np

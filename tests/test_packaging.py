@@ -10,6 +10,7 @@ import zipfile
 from pathlib import Path
 
 import dynmodels
+from dynmodels.plugins import BUILT_FOR
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -120,7 +121,10 @@ def test_the_core_needs_no_extra():
     for extra in set(_extras()) - {"test"}:
         only_extra = _declared_distributions(extra) - core
         for module in _third_party_imports(ROOT / "dynmodels", nested=False):
-            assert not {d.lower().replace("_", "-") for d in owners.get(module, [])} & only_extra, module
+            dists = {d.lower().replace("_", "-") for d in owners.get(module, [])}
+            # a package a core distribution installs is core though an extra adds to it (mujoco-mjx puts
+            # mujoco.mjx into mujoco): `make install-check` imports every module without the extras
+            assert dists & core or not dists & only_extra, module
 
 
 def _lock(name: str) -> dict[str, str]:
@@ -133,7 +137,7 @@ def test_the_runtime_lock_is_the_core_and_the_dev_lock_adds_to_it():
     """requirements.lock holds no test, docs or Ray tool (`make install` is a library's install), and
     requirements-dev.lock pins every runtime package at the runtime lock's version."""
     runtime, dev = _lock("requirements.lock"), _lock("requirements-dev.lock")
-    assert runtime["mujoco"] == dev["mujoco"] == "4.0.1"
+    assert runtime["mujoco"] == dev["mujoco"] == BUILT_FOR  # the version the C plugins are built for
     assert not {"ray", "playwright", "hypothesis", "ruff", "pytest", "mkdocs", "ipykernel"} & set(runtime)
     assert {name: dev.get(name) for name in runtime} == runtime
     assert _declared_distributions() <= set(runtime)

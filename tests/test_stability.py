@@ -15,7 +15,9 @@ NO_LIMIT = {("theta_r", "euler"), ("theta_r", "implicit"), ("theta_r", "implicit
 # 0.5x of the stable step at x0 is refused by the check along the run, where a stiffer mode appears:
 # the cart-pole's Coulomb friction (solreffriction 2 ms) once the cart sticks; theta_r's feedback law
 # (the closed loop's modes, which no open-loop check sees: MuJoCo's own warning stops that run).
-STIFFER_ALONG_THE_RUN = {("cartpole", "euler"), ("cartpole", "implicitfast"), ("theta_r", "rk4")}
+# (The cart-pole's Euler run at 0.46 s was refused at t = 8.7 s under mujoco 4.0.1; under 4.2.0 that chaotic
+# run at a step 460 times the model's takes another path, is not, and passes the generic bounds below.)
+STIFFER_ALONG_THE_RUN = {("cartpole", "implicitfast"), ("theta_r", "rk4")}
 
 
 def _check_run(p, dt):

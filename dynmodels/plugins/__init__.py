@@ -18,7 +18,7 @@ from ..errors import DynmodelsError
 
 LIBRARY = "libdynmodels_plugins.so"
 PLUGINS = ("dynmodels.stepper_phase", "dynmodels.governor_valve", "dynmodels.vehicle_tyres")
-BUILT_FOR = "4.0.1"  # the mujoco the library is compiled against (pyproject.toml pins it at build and run)
+BUILT_FOR = "4.2.0"  # the mujoco the library is compiled against (pyproject.toml pins it at build and run)
 
 _lock = threading.Lock()
 _loaded: Path | None = None
