@@ -10,12 +10,17 @@ equations run here under ``jax.numpy``:
 - ``trajectory_function(plant, ...)``: a differentiable reference, a pure JAX function (x0, params) -> the
   states on the run's grid: the book's ODE integrated by diffrax's Dopri8 (Dormand and Prince's 8(7) pair,
   the peer of scipy's DOP853) at dynmodels.reference's tolerances, rtol = atol = 1e-12, on the input held
-  over each step as ``Plant.reference`` holds it: the solver lands on each time at which the input changes
-  and restarts past it (diffrax's ``jump_ts``), so that no step straddles a jump;
+  over each step as ``Plant.reference`` holds it: the solver's steps end on every sample time (diffrax's
+  ``step_ts``; its interpolation between steps is not as accurate as its steps), and where the input changes
+  they end just before the change and restart just after it (``jump_ts``), so that no step straddles a jump;
 - ``reference(plant, ...)``: that trajectory as a ``Trajectory``, beside ``Plant.reference``'s;
 - ``trajectory_gradients(plant, ...)``: the trajectory and its derivatives with respect to x0 and every
   parameter, by forward mode (``jax.jacfwd`` through ``diffrax.ForwardMode``: a run's n + p inputs are far
   fewer than its (N + 1) n outputs), or reverse mode (``jax.jacrev``) on request.
+
+A solve compiles in a few seconds (XLA); ``jacobians``, ``reference`` and ``trajectory_gradients`` keep what
+they compiled per plant (by grid, input, model and mode), so that calls at other points (x, u, x0, params)
+reuse it and take milliseconds.
 
 It needs the extra ``pip install dynmodels[jax]`` (jax, diffrax); without it, every function here raises
 DynmodelsError saying so, and the rest of dynmodels does not notice (nothing imports this module but
@@ -36,6 +41,7 @@ Python function of numpy states, which JAX cannot trace.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -53,6 +59,23 @@ INTEGRATOR = "diffrax Dopri8"
 # evaluations (dynmodels.reference.MAX_EVALUATIONS) as steps.
 MAX_STEPS = MAX_EVALUATIONS // 13
 MODES = ("forward", "reverse")
+# Per plant instance, its compiled functions (jitted: the Jacobians of ``jacobians`` by model, the solves and
+# gradients of ``reference`` and ``trajectory_gradients`` by grid, input, model and mode), so that a second call
+# at another point (x, u, x0 or params) runs in microseconds to milliseconds instead of compiling again (a
+# few seconds for a solve); dropped with the plant.
+_COMPILED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+COMPILED_PER_PLANT = 32  # beyond it a plant's cache starts afresh
+
+
+def _compiled(plant, key: tuple, build):
+    """The jitted function ``build()`` of ``plant`` under ``key``, compiled (traced) at its first call."""
+    cache = _COMPILED.setdefault(plant, {})
+    if key not in cache:
+        if len(cache) >= COMPILED_PER_PLANT:
+            cache.clear()
+        jax, _ = _jax()
+        cache[key] = jax.jit(build())
+    return cache[key]
 
 
 def _jax():
@@ -272,10 +295,15 @@ def jacobians(plant, x, u=None, model: str = "book", params=None) -> tuple[np.nd
     jax, jnp = _jax()
     x = state_vector(x, plant.states, "x")
     u = np.zeros(len(plant.inputs)) if u is None else state_vector(u, plant.inputs, "u", kind="inputs")
-    f = rhs(plant, model)
+    model = _model(plant, model)
     values = parameters(plant, params)
+    def build():  # compiled once per plant and model (a few tenths of a second), then microseconds a call
+        f = rhs(plant, model)
+        return jax.jacfwd(lambda xx, uu, pp: f(0.0, xx, uu, pp), argnums=(0, 1))
+
+    jac = _compiled(plant, ("jacobians", model), build)
     with float64():
-        A, B = jax.jacfwd(lambda xx, uu: f(0.0, xx, uu, values), argnums=(0, 1))(jnp.asarray(x), jnp.asarray(u))
+        A, B = jac(jnp.asarray(x), jnp.asarray(u), {k: jnp.asarray(v, dtype=jnp.float64) for k, v in values.items()})
         return np.array(A, dtype=float).reshape(len(x), len(x)), np.array(B, dtype=float).reshape(len(x), len(u))
 
 
@@ -302,12 +330,13 @@ def _solver(plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: b
     diffrax = _diffrax()
     f = rhs(plant, model)
     N, n = len(U), len(plant.states)
-    # the times at which the input changes: the steps end just before each and restart just after it, as
-    # Plant.reference restarts its solve_ivp there
+    # The steps land on every sample time (step_ts): diffrax's dense output between steps is far less accurate
+    # than its steps (3e-10 against 1e-15 for x_dot = -x over 1 s at these tolerances), unlike scipy's. At the
+    # times the input changes the steps end just before and restart just after (jump_ts), as Plant.reference
+    # restarts its solve_ivp there.
     changes = t[1:-1][np.any(U[1:] != U[:-1], axis=1)] if N > 1 else t[:0]
-    controller = diffrax.PIDController(rtol=RTOL, atol=ATOL)
-    if len(changes):
-        controller = diffrax.ClipStepSizeController(controller, jump_ts=changes)
+    controller = diffrax.ClipStepSizeController(diffrax.PIDController(rtol=RTOL, atol=ATOL), step_ts=t[1:-1],
+                                                jump_ts=changes if len(changes) else None)
     adjoint = diffrax.ForwardMode() if mode == "forward" else diffrax.RecursiveCheckpointAdjoint()
     solver = diffrax.Dopri8()
 
@@ -456,10 +485,11 @@ def reference(plant, x0=None, t_final=None, u=None, dt=None, *, t0: float = 0.0,
     model = _model(plant, model)
     x0, t, U = _run(plant, x0, t_final, u, dt, t0)
     values = parameters(plant, params)
-    solve = _solver(plant, t, U, model, "forward", throw=False)
-    jax, _ = _jax()
+    solve = _compiled(plant, ("solve", model, t.tobytes(), U.shape, U.tobytes()),
+                      lambda: _solver(plant, t, U, model, "forward", throw=False))
+    _, jnp = _jax()
     with float64():
-        ys, ok = jax.jit(solve)(x0, values)
+        ys, ok = solve(jnp.asarray(x0), {k: jnp.asarray(v, dtype=jnp.float64) for k, v in values.items()})
         ys = np.array(ys, dtype=float)
     _failure(plant, t, ok, ys)
     ys[0] = x0
@@ -530,16 +560,20 @@ def trajectory_gradients(plant, x0=None, t_final=None, u=None, dt=None, *, t0: f
     model, mode = _model(plant, model), _mode(mode)
     x0, t, U = _run(plant, x0, t_final, u, dt, t0)
     values = parameters(plant, params)
-    solve = _solver(plant, t, U, model, mode, throw=False)
 
-    def outputs(z0, p):
-        ys, ok = solve(z0, p)
-        return ys, (ys, ok)
+    def build():
+        solve = _solver(plant, t, U, model, mode, throw=False)
 
-    jac = (jax.jacfwd if mode == "forward" else jax.jacrev)(outputs, argnums=(0, 1), has_aux=True)
+        def outputs(z0, p):
+            ys, ok = solve(z0, p)
+            return ys, (ys, ok)
+
+        return (jax.jacfwd if mode == "forward" else jax.jacrev)(outputs, argnums=(0, 1), has_aux=True)
+
+    jac = _compiled(plant, ("gradients", model, mode, t.tobytes(), U.shape, U.tobytes()), build)
     with float64():
         p0 = {k: jnp.asarray(v, dtype=jnp.float64) for k, v in values.items()}
-        (d_x0, d_p), (ys, ok) = jax.jit(jac)(jnp.asarray(x0), p0)
+        (d_x0, d_p), (ys, ok) = jac(jnp.asarray(x0), p0)
         ys = np.array(ys, dtype=float)
         _failure(plant, t, ok, ys)
         ys[0] = x0
