@@ -51,7 +51,7 @@ FEEDBACK_STEPS = 500
 TIMER_STEPS = 500
 BATCH, BATCH_STEPS = 256, 1000
 # Parts in their own files beside this one, each with run() -> dict and report(dict) -> str.
-EXTRA_PARTS = ("reference_batch", "sweep", "render", "reset", "identify")
+EXTRA_PARTS = ("reference_batch", "sweep", "render", "reset", "identify", "mjx_batch")
 
 
 def extra_part(name: str):

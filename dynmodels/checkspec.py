@@ -42,7 +42,7 @@ class CheckSpec:
     over the plant's ``t_final``); ``convergence_dt``: the coarsest of the three steps of each order
     check, over ``convergence_t_final`` with ``convergence_input`` held; ``energy_preset``: the preset in
     which the plant's ``energy`` is conserved at u = 0, drifting at most ``energy_tol`` (``no_energy``:
-    why a MuJoCo plant without ``energy`` conserves none).
+    why a MuJoCo plant without ``energy`` conserves none); ``mjx_rtol``: MJX's bound against the C engine.
     """
 
     plant_class: ClassVar[type]
@@ -55,6 +55,9 @@ class CheckSpec:
     energy_tol: ClassVar[float] = 1e-8
     convergence_dt: ClassVar[dict[str, float]] = {"rk4": 0.04, "euler": 0.01}
     convergence_t_final: ClassVar[float] = 5.0
+    # engine="mjx" against the C engine on a batch around the check run (tests/test_mjx.py): the bound on
+    # max |x_mjx - x_c| / max(1, |x_c|). MJX is the same MuJoCo, traced by XLA: its runs differ by rounding
+    mjx_rtol: ClassVar[float] = 1e-12
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

@@ -493,7 +493,8 @@ class Plant:
         raise InputError(f"{self.name} draws no figure {name!r}; its figures: {', '.join(self.figures) or 'none'}")
 
     # --- runs -------------------------------------------------------------------------------------
-    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
+    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None, engine: str = "c"
+                 ) -> Trajectory:
         """Integrate the plant from ``x0`` over ``t_final`` with the input ``u`` held over each step.
 
         A MuJoCo plant steps its compiled model (RK4 at the MJCF step unless told otherwise) through
@@ -519,6 +520,11 @@ class Plant:
             The start time.
         integrator : {"rk4", "euler", "implicit", "implicitfast"}, optional
             MuJoCo's integrator (MuJoCo plants only); None: the model's own.
+        engine : {"c", "mjx"}, default "c"
+            "c": MuJoCo's C engine (an OdePlant: scipy). "mjx": MuJoCo's JAX engine (``dynmodels.mjx``),
+            for the plugin-free MuJoCo plants and an open-loop u: the runs as one jitted batch on JAX's
+            device in float64, every check the same, matching the C engine to the plant's check spec's
+            ``mjx_rtol``; the extra ``pip install "dynmodels[jax]"``.
 
         Returns
         -------
@@ -534,6 +540,8 @@ class Plant:
         SimulationError
             A step beyond the integrator's stability limit (naming the largest stable step), a state
             that is not finite, or a bound of ``check_run`` broken, with the time and state.
+        dynmodels.mjx.MjxError
+            ``engine="mjx"`` for a plant MJX cannot run (a scipy plant, one with the C plugins), naming it.
 
         Examples
         --------
@@ -934,7 +942,8 @@ class MujocoPlant(Plant):
         """
         return type(self).signals is not MujocoPlant.signals
 
-    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
+    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None, engine: str = "c"
+                 ) -> Trajectory:
         """``Plant.simulate`` (the same arguments, returns and errors) in MuJoCo: ``mujoco.rollout`` in C for
         an open-loop input, a Python loop for a feedback law, the step checked first (``stable_step``).
 
@@ -944,7 +953,7 @@ class MujocoPlant(Plant):
         >>> dynmodels.load("pendulum").simulate(x0=[1.0, 0.0], t_final=2.0).x.shape
         (201, 2)
         """
-        return sim.simulate(self, x0, t_final, u, dt, t0, integrator)
+        return sim.simulate(self, x0, t_final, u, dt, t0, integrator, engine)
 
     def bytes_per_step(self) -> int:
         """The memory one step of a MuJoCo run takes: ``Plant.bytes_per_step`` plus MuJoCo's full-physics
@@ -1085,7 +1094,8 @@ class OdePlant(Plant):
         """
         return type(self).exact_step is not OdePlant.exact_step
 
-    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None) -> Trajectory:
+    def simulate(self, x0=None, t_final=None, u=None, dt=None, *, t0=0.0, integrator=None, engine: str = "c"
+                 ) -> Trajectory:
         """The book's ODE integrated by scipy with ``solver`` (the co-simulation), in ``coordinates`` where
         the plant gives them; a batch (x0 (B, n) or u (B, N, m)) as one stacked solve_ivp per stretch of
         equal inputs, at ``solver``'s tolerances for every run (LSODA's error norm is the max over the
@@ -1105,6 +1115,8 @@ class OdePlant(Plant):
             The start time.
         integrator : None
             Must be None: integrators are MuJoCo's.
+        engine : {"c"}
+            Must be "c": "mjx" runs MuJoCo plants (a DynmodelsError says so).
 
         Returns
         -------
@@ -1128,6 +1140,7 @@ class OdePlant(Plant):
         if integrator is not None:
             raise InputError(f"{self.name} is integrated by scipy ({self.solver['method']}); integrator "
                              f"applies to MuJoCo plants only")
+        sim.check_engine(self, engine, u)
         return _reference.integrate(self, x0, t_final, u, dt, t0, source="scipy", coordinates=self.coordinates,
                                     **self.solver)
 

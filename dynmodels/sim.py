@@ -381,9 +381,30 @@ def _state_text(plant, x) -> str:
     return ", ".join(f"{n}={v:.6g}" for n, v in zip(plant.states, x))
 
 
-def simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
-    """A MuJoCo run of ``plant`` (see MujocoPlant.simulate); MuJoCo's own warnings go into the error."""
+ENGINES = ("c", "mjx")
+
+
+def check_engine(plant, engine, u) -> None:
+    """Refuse, before any work, an engine that is not one of ``ENGINES``, and for "mjx" a plant or an input
+    MJX cannot run (``dynmodels.mjx.check_plant``; a feedback law, which steps in Python)."""
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise InputError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
+    if engine == "mjx":
+        from . import mjx
+
+        mjx.check_plant(plant)
+        if callable(u):
+            raise InputError(f"{plant.name}: u: engine='mjx' takes an open-loop input (None, a constant (m,), "
+                             f"an (N, m) or (B, N, m) array); a feedback law u(t, x) runs on engine='c'")
+
+
+def simulate(plant, x0, t_final, u, dt, t0, integrator, engine="c") -> Trajectory:
+    """A MuJoCo run of ``plant`` (see MujocoPlant.simulate); MuJoCo's own warnings go into the error.
+    ``engine="mjx"``: the same run, or batch, stepped by MJX (``dynmodels.mjx``), every check the same."""
+    check_engine(plant, engine, u)
     with mjwarn.capture():
+        if engine == "mjx":
+            return _simulate_many([plant], x0, t_final, u, dt, t0, integrator, cores(), engine)[0]
         return _simulate(plant, x0, t_final, u, dt, t0, integrator)
 
 
@@ -407,11 +428,14 @@ def _simulate(plant, x0, t_final, u, dt, t0, integrator) -> Trajectory:
     return _trajectory(plant, m, dt, t, plant.check_run(t, x, u_held), u_held, rows)
 
 
-def _trajectory(plant, m, dt, t, x, u_held, rows) -> Trajectory:
-    """The Trajectory of a run (or a batch) of ``plant`` in model ``m``: its meta and its MuJoCo signals."""
-    return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "mujoco",
-                      {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(plant.params),
-                       "preset": plant.preset}, plant.signals(*state_columns(m, rows)))
+def _trajectory(plant, m, dt, t, x, u_held, rows, engine="c") -> Trajectory:
+    """The Trajectory of a run (or a batch) of ``plant`` in model ``m``: its meta and its MuJoCo signals
+    (an MJX run's meta says so: ``engine``)."""
+    meta = {"dt": float(dt), "integrator": _integrator_name(m), "params": dict(plant.params), "preset": plant.preset}
+    if engine != "c":
+        meta["engine"] = engine
+    return Trajectory(t, x, u_held, plant.states, plant.inputs, plant.name, "mujoco", meta,
+                      plant.signals(*state_columns(m, rows)))
 
 
 def _open_loop(plant, m, d, models, x0, t, held, n_steps, short):
@@ -657,7 +681,7 @@ def run_error(err: SimulationError, run: int | None, plant_index: int | None) ->
     return out
 
 
-def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[Trajectory]:
+def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads, engine="c") -> list[Trajectory]:
     plants = _check_plants(plants)
     batched = is_batch(x0, u)
     if dt is None:
@@ -683,6 +707,8 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
         if feedback:
             runs = [_feedback_batch(p, m, X0, t, held, n_steps, short, batched, i if len(plants) > 1 else None)
                     for i, (p, m, (X0, _, _, held)) in enumerate(zip(plants, models, prepared))]
+        elif engine == "mjx":
+            runs = _mjx_batch(plants, models, prepared, t, batched)
         else:
             runs = _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threads)
     out = []
@@ -698,7 +724,7 @@ def _simulate_many(plants, x0, t_final, u, dt, t0, integrator, threads) -> list[
                 x[b] = p.check_run(t, x[b], u_held[b])
             except SimulationError as err:
                 raise run_error(err, b if batched else None, i if len(plants) > 1 else None) from None
-        traj = _trajectory(p, m, dt, t, x, u_held, rows)
+        traj = _trajectory(p, m, dt, t, x, u_held, rows, engine)
         out.append(traj if batched else traj[0])
     return out
 
@@ -790,6 +816,34 @@ def _open_loop_batch(plants, models, prepared, t, n_steps, short, batched, threa
                     raise run_error(err, int(b) if batched else None, i if len(plants) > 1 else None) from None
         out.append((x, held.array, rows))
         r += size
+    return out
+
+
+def _mjx_batch(plants, models, prepared, t, batched):
+    """[(x, u, rows)] per plant of open-loop runs stepped by MJX (``dynmodels.mjx.rollout``): the initial
+    rows as the C engine makes them; the rows' time, qpos, qvel and act from MJX (the rest NaN: no signal
+    of a plugin-free plant reads it). MJX raises no warnings, so a state that is not finite is the failure,
+    named with the run, the time and the last finite state."""
+    from . import mjx
+
+    out = []
+    for i, (p, m, (X0, _, _, held)) in enumerate(zip(plants, models, prepared)):
+        rows = np.full((len(X0), len(t), mujoco.mj_stateSize(m, _STATE)), np.nan)
+        rows[:, 0] = _initial_rows(p, m, X0, t[0])
+        rows[:, 1:, 0] = t[1:]
+        stepped = mjx.rollout(p, m, *state_columns(m, rows[:, 0]), held.array, t)
+        for column, value in zip(state_columns(m, rows[:, 1:]), stepped):
+            column[:] = value
+        x = p.from_mujoco(*state_columns(m, rows))
+        x[:, 0] = X0
+        finite = np.isfinite(x).all(axis=2)
+        if not finite.all():
+            b = int(np.argmin(finite.all(axis=1)))
+            k = int(np.argmin(finite[b])) - 1  # the step that made it
+            err = SimulationError(f"{p.name}: the MJX run's state is not finite after the step from "
+                                  f"t = {t[k]:.6g} s (dt = {t[k + 1] - t[k]:.6g} s)", t[k], x[b, k])
+            raise run_error(err, b if batched else None, i if len(plants) > 1 else None)
+        out.append((x, held.array, rows))
     return out
 
 

@@ -22,7 +22,7 @@ LAYERS = [
     ["dynmodels.limits", "dynmodels.params", "dynmodels.files", "dynmodels.hooks", "dynmodels.mjwarn",
      "dynmodels.plugins", "dynmodels.namespace"],
     ["dynmodels.inputs", "dynmodels.trajectory", "dynmodels.stability", "dynmodels.datasets"],
-    ["dynmodels.reference", "dynmodels.reference.*", "dynmodels.sim", "dynmodels.autodiff"],
+    ["dynmodels.reference", "dynmodels.reference.*", "dynmodels.sim", "dynmodels.autodiff", "dynmodels.mjx"],
     ["dynmodels.plant"],
     ["dynmodels.checkspec", "dynmodels.drawspec", "dynmodels.population"],
     ["dynmodels.plants.*"],
