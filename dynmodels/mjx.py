@@ -201,3 +201,52 @@ def rollout(plant, m, qpos0, qvel0, act0, controls, t) -> tuple[np.ndarray, np.n
         out = _runner()(mx, last, d0, jnp.asarray(float(t[0])), jnp.asarray(qpos0), jnp.asarray(qvel0),
                         jnp.asarray(act0), jnp.asarray(controls, dtype=jnp.float64))
         return tuple(np.asarray(a, dtype=float) for a in out)
+
+
+def state_maps(plant) -> tuple[np.ndarray, np.ndarray]:
+    """The plant's map between the book state x (n,) and MuJoCo's z = (qpos, qvel, act) (nq + nv + na,) as
+    two matrices, for code that maps inside ``jax.jit`` (dynmodels.functional): z = T @ x, x = F @ z. The
+    plugin-free plants' maps are linear (permutations, sums and differences of coordinates); that is
+    checked here at random states, to the last bit.
+
+    Parameters
+    ----------
+    plant : dynmodels.MujocoPlant
+        A plugin-free MuJoCo plant (``check_plant``).
+
+    Returns
+    -------
+    T : numpy.ndarray
+        (nq + nv + na, n): ``to_mujoco`` as a matrix.
+    F : numpy.ndarray
+        (n, nq + nv + na): ``from_mujoco`` as a matrix.
+
+    Raises
+    ------
+    MjxError
+        The plant MJX cannot run, or a state map that is not linear.
+
+    Examples
+    --------
+    >>> import dynmodels
+    >>> from dynmodels import mjx
+    >>> T, F = mjx.state_maps(dynmodels.load("cartpole"))  # x = (theta, theta_dot, x, x_dot); dof 0 the cart
+    >>> T.astype(int)
+    array([[0, 0, 1, 0],
+           [1, 0, 0, 0],
+           [0, 0, 0, 1],
+           [0, 1, 0, 0]])
+    """
+    check_plant(plant)
+    m, n = plant.model, len(plant.states)
+    sizes = (m.nq, m.nv, m.na)
+    T = np.concatenate(plant.to_mujoco(np.eye(n)), axis=1).T
+    eye = np.eye(sum(sizes))
+    F = plant.from_mujoco(*np.split(eye, np.cumsum(sizes)[:-1], axis=1)).T
+    x = np.random.default_rng(0).standard_normal((16, n))
+    z = np.concatenate(plant.to_mujoco(x), axis=1)
+    if not (np.array_equal(z, x @ T.T) and np.array_equal(plant.from_mujoco(*np.split(z, np.cumsum(sizes)[:-1],
+                                                                                       axis=1)), z @ F.T)):
+        raise MjxError(f"{plant.name}: its book-state map (to_mujoco, from_mujoco) is not linear, and "
+                       f"dynmodels.mjx maps states inside jit as matrices")
+    return T, F
