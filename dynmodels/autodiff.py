@@ -10,9 +10,8 @@ equations run here under ``jax.numpy``:
 - ``trajectory_function(plant, ...)``: a differentiable reference, a pure JAX function (x0, params) -> the
   states on the run's grid: the book's ODE integrated by diffrax's Dopri8 (Dormand and Prince's 8(7) pair,
   the peer of scipy's DOP853) at dynmodels.reference's tolerances, rtol = atol = 1e-12, on the input held
-  over each step as ``Plant.reference`` holds it: the solver's steps end on every sample time (diffrax's
-  ``step_ts``; its interpolation between steps is not as accurate as its steps), and where the input changes
-  they end just before the change and restart just after it (``jump_ts``), so that no step straddles a jump;
+  over each step as ``Plant.reference`` holds it: one solve a step of the grid, restarted at each sample
+  (``Plant.reference`` restarts where the input changes), so that no step straddles a change of the input;
 - ``reference(plant, ...)``: that trajectory as a ``Trajectory``, beside ``Plant.reference``'s;
 - ``trajectory_gradients(plant, ...)``: the trajectory and its derivatives with respect to x0 and every
   parameter, by forward mode (``jax.jacfwd`` through ``diffrax.ForwardMode``: a run's n + p inputs are far
@@ -56,7 +55,7 @@ from .trajectory import Trajectory
 EXTRA = "pip install dynmodels[jax]"
 INTEGRATOR = "diffrax Dopri8"
 # Dopri8 evaluates f 13 times a step (14 stages, the first the last step's): the reference's budget of
-# evaluations (dynmodels.reference.MAX_EVALUATIONS) as steps.
+# evaluations (dynmodels.reference.MAX_EVALUATIONS) as steps, for the solve of one step of the grid.
 MAX_STEPS = MAX_EVALUATIONS // 13
 MODES = ("forward", "reverse")
 # Per plant instance, its compiled functions (jitted: the Jacobians of ``jacobians`` by model, the solves and
@@ -324,27 +323,22 @@ def _run(plant, x0, t_final, u, dt, t0):
 
 
 def _solver(plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: bool):
-    """run(x0, params) -> (states (N+1, n), whether diffrax succeeded): ``model``'s f integrated by Dopri8 at
-    rtol = atol = 1e-12 over the grid t with U[k] held on [t[k], t[k+1]), the state saved at every t[k]."""
-    _, jnp = _jax()
+    """run(x0, params) -> (states (N+1, n), whether diffrax succeeded on each step (N,)): ``model``'s f integrated
+    by Dopri8 at
+    rtol = atol = 1e-12 from sample to sample of the grid t, U[k] held over [t[k], t[k+1]].
+
+    One solve a step of the grid (a ``jax.lax.scan`` over the steps), each started afresh at the sample, as
+    ``Plant.reference`` restarts its solve_ivp where the input changes: no step straddles a change of the
+    input, and each sample is the end of a step (diffrax's dense output between steps is far less accurate
+    than its steps: 3e-10 against 1e-15 for x_dot = -x over 1 s at these tolerances, unlike scipy's). It
+    also compiles faster than one solve landing on every sample (``step_ts``, ``jump_ts``)."""
+    jax, jnp = _jax()
     diffrax = _diffrax()
     f = rhs(plant, model)
-    N, n = len(U), len(plant.states)
-    # The steps land on every sample time (step_ts): diffrax's dense output between steps is far less accurate
-    # than its steps (3e-10 against 1e-15 for x_dot = -x over 1 s at these tolerances), unlike scipy's. At the
-    # times the input changes the steps end just before and restart just after (jump_ts), as Plant.reference
-    # restarts its solve_ivp there.
-    changes = t[1:-1][np.any(U[1:] != U[:-1], axis=1)] if N > 1 else t[:0]
-    controller = diffrax.ClipStepSizeController(diffrax.PIDController(rtol=RTOL, atol=ATOL), step_ts=t[1:-1],
-                                                jump_ts=changes if len(changes) else None)
+    n = len(plant.states)
+    controller = diffrax.PIDController(rtol=RTOL, atol=ATOL)
     adjoint = diffrax.ForwardMode() if mode == "forward" else diffrax.RecursiveCheckpointAdjoint()
-    solver = diffrax.Dopri8()
-
-    def field(s, y, values):
-        ts, Uj = jnp.asarray(t), jnp.asarray(U)
-        # the step's held input: a stage at s in [t[k], t[k+1]) sees U[k] (the solver never evaluates at a jump)
-        k = jnp.clip(jnp.searchsorted(ts, s, side="right") - 1, 0, N - 1)
-        return f(s, y, Uj[k], values)
+    solver, term = diffrax.Dopri8(), diffrax.ODETerm(lambda s, y, args: f(s, y, args[0], args[1]))
 
     def run(x0, params=None):
         require_float64()
@@ -352,10 +346,18 @@ def _solver(plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: b
         if x0.shape != (n,):
             raise InputError(f"x0 must have shape ({n},) for the states {plant.states}, got shape {x0.shape}")
         values = {k: jnp.asarray(v, dtype=jnp.float64) for k, v in parameters(plant, params).items()}
-        sol = diffrax.diffeqsolve(diffrax.ODETerm(field), solver, t0=float(t[0]), t1=float(t[-1]), dt0=None,
-                                  y0=x0, args=values, saveat=diffrax.SaveAt(ts=jnp.asarray(t)),
-                                  stepsize_controller=controller, max_steps=MAX_STEPS, adjoint=adjoint, throw=throw)
-        return sol.ys, sol.result == diffrax.RESULTS.successful
+
+        def step(x, sample):
+            a, b, u = sample
+            sol = diffrax.diffeqsolve(term, solver, t0=a, t1=b, dt0=None, y0=x, args=(u, values),
+                                      saveat=diffrax.SaveAt(t1=True), stepsize_controller=controller,
+                                      max_steps=MAX_STEPS, adjoint=adjoint, throw=throw)
+            nxt = sol.ys[-1]
+            return nxt, (nxt, sol.result == diffrax.RESULTS.successful)
+
+        samples = (jnp.asarray(t[:-1]), jnp.asarray(t[1:]), jnp.asarray(U))
+        _, (xs, ok) = jax.lax.scan(step, x0, samples)
+        return jnp.concatenate([x0[None], xs]), ok
 
     return run
 
@@ -395,8 +397,8 @@ def trajectory_function(plant, t_final=None, u=None, dt=None, *, t0: float = 0.0
     callable
         ``run(x0, params=None) -> x``: x (N+1, n) on ``plant.grid(t_final, dt)`` shifted by t0, x[0] = x0;
         params a mapping name -> scalar over the plant's. It raises DynmodelsError where float64 is not in
-        effect, and diffrax's error where the solver fails (more than ``MAX_STEPS`` steps: stiff, or
-        blowing up).
+        effect, and diffrax's error where the solver fails (more than ``MAX_STEPS`` steps in a step of the
+        grid: stiff, or blowing up).
 
     Raises
     ------
@@ -431,16 +433,16 @@ def trajectory_function(plant, t_final=None, u=None, dt=None, *, t0: float = 0.0
 
 
 def _failure(plant, t, ok, ys) -> None:
-    """SimulationError where the solver failed (its step budget: stiff, or blowing up) or its states are
-    not finite, with the time and state of the last good sample."""
-    finite = np.isfinite(ys).all(axis=1)
-    if bool(ok) and finite.all():
+    """SimulationError at the first step of the grid where the solver failed (its step budget: stiff, or
+    blowing up) or a state is not finite, with the time and state at the step's start."""
+    ok = np.asarray(ok, dtype=bool) & np.isfinite(ys[1:]).all(axis=1)
+    if ok.all():
         return
-    last = max(int(np.argmin(finite)) - 1, 0) if not finite.all() else len(t) - 1
-    why = ("its states are not finite" if bool(ok) else
+    k = int(np.argmin(ok))
+    why = ("its state is not finite" if np.isfinite(ys[k]).all() and not np.isfinite(ys[k + 1]).all() else
            f"it needed more than {MAX_STEPS} steps (dynmodels.autodiff.MAX_STEPS): stiff or blowing up")
-    raise SimulationError(f"{plant.name}: {INTEGRATOR} (rtol = atol = {RTOL:g}) failed after t = {t[last]:.6g} s: "
-                          f"{why}", float(t[last]), ys[last].copy())
+    raise SimulationError(f"{plant.name}: {INTEGRATOR} (rtol = atol = {RTOL:g}) failed in the step from t = "
+                          f"{t[k]:.6g} s to {t[k + 1]:.6g} s: {why}", float(t[k]), ys[k].copy())
 
 
 def reference(plant, x0=None, t_final=None, u=None, dt=None, *, t0: float = 0.0, model: str = "book",

@@ -204,16 +204,30 @@ def test_gradients_with_respect_to_parameters_match_finite_differences(name, mod
 
 
 def test_reference_is_the_gradients_run_as_a_trajectory():
-    p = plant("first_order")
-    run = autodiff.reference(p, x0=[2.0], t_final=1.0, dt=0.1)
-    g = autodiff.trajectory_gradients(p, x0=[2.0], t_final=1.0, dt=0.1)
+    p = plant("first_order")  # x(t) = x0 e^(a t)
+    args = run_args(p)
+    run, g = autodiff.reference(p, **args), gradients("first_order", "book")
     assert run.source == "diffrax" and run.meta["rtol"] == run.meta["atol"] == 1e-12
     assert run.meta["integrator"] == "diffrax Dopri8" and run.meta["params"] == {"a": -1.0}
-    # two compiled programs (the solve alone, the solve with its tangents) may round differently: the same
-    # solve to its tolerance, and both the closed form 2 e^-t to it
-    np.testing.assert_allclose(run.x, g.x, rtol=TRAJECTORY_TOL)
-    np.testing.assert_allclose(run.x[:, 0], 2.0 * np.exp(-run.t), rtol=1e-12)
-    np.testing.assert_allclose(g.x[:, 0], 2.0 * np.exp(-run.t), rtol=1e-12)
+    exact = args["x0"][0] * np.exp(-(run.t - run.t[0]))
+    # two compiled programs (the solve alone, the solve with its tangents) may round differently
+    np.testing.assert_allclose(run.x[:, 0], exact, rtol=1e-12)
+    np.testing.assert_allclose(g.x[:, 0], exact, rtol=1e-12)
+    np.testing.assert_allclose(g.d_x0[:, 0, 0], np.exp(-(run.t - run.t[0])), rtol=1e-12)
+    np.testing.assert_allclose(g.d_params["a"][:, 0], (run.t - run.t[0]) * exact, rtol=1e-10, atol=1e-15)
+
+
+def test_reverse_mode_gives_the_forward_modes_gradients():
+    """mode="reverse" (jax.jacrev through diffrax's RecursiveCheckpointAdjoint) on a short run: the same
+    derivatives as forward mode, to rounding (measured 4e-15 on three plants over 50 steps)."""
+    p = plant("pendulum")
+    args = {"x0": [1.0, 0.0], "t_final": 0.2, "u": [0.5], "dt": 0.05}
+    forward = autodiff.trajectory_gradients(p, **args)
+    reverse = autodiff.trajectory_gradients(p, **args, mode="reverse")
+    np.testing.assert_allclose(reverse.x, forward.x, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(reverse.d_x0, forward.d_x0, rtol=0, atol=1e-13 * np.abs(forward.d_x0).max())
+    for k, d in forward.d_params.items():
+        np.testing.assert_allclose(reverse.d_params[k], d, rtol=0, atol=1e-13 * np.abs(d).max(), err_msg=k)
 
 
 def test_bad_input_is_refused_before_any_work():
