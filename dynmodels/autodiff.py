@@ -417,7 +417,7 @@ def trajectory_function(plant, t_final=None, u=None, dt=None, *, t0: float = 0.0
     ...     x = run([2.0])
     ...     dx_da = jax.jacfwd(lambda a: run([2.0], {"a": a}))(-1.0)   # d/da of 2 e^(a t) = 2 t e^(a t)
     >>> np.asarray(x)[:, 0].round(9).tolist(), np.asarray(dx_da)[:, 0].round(9).tolist()
-    ([2.0, 1.213061319, 0.735758882], [0.0, 0.606530661, 0.735758882])
+    ([2.0, 1.213061319, 0.735758882], [0.0, 0.60653066, 0.735758882])
     """
     jax, _ = _jax()
     _diffrax()
@@ -556,7 +556,7 @@ def trajectory_gradients(plant, x0=None, t_final=None, u=None, dt=None, *, t0: f
     >>> g.d_x0[:, 0, 0].round(9).tolist()                # e^(a t)
     [1.0, 0.60653066, 0.367879441]
     >>> g.d_params["a"][:, 0].round(9).tolist()          # x0 t e^(a t)
-    [0.0, 0.606530661, 0.735758882]
+    [0.0, 0.60653066, 0.735758882]
     """
     jax, jnp = _jax()
     model, mode = _model(plant, model), _mode(mode)
