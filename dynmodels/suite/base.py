@@ -2,7 +2,13 @@
 book state as a named accessor, a Task base with actions normalised to [-1, 1], seeded initial states and rewards in
 [0, 1] from dm_control.utils.rewards, and the argument checks of every task constructor (``checked_task``)
 and of every action (``Task.checked_action``): a bad argument raises a DynmodelsError that names the field,
-the task and what was expected, before a plant is compiled or a step is taken."""
+the task and what was expected, before a plant is compiled or a step is taken.
+
+A task's observations, rewards, inputs and draws are written once for numpy and JAX: they take their
+functions from the namespace of the values they get (``dynmodels.namespace.array_namespace``), their
+rewards from ``tolerance`` (dm_control's own for numpy, ``array_tolerance`` for any other namespace), so
+that ``dynmodels.functional`` runs the same methods on an MJX state. For numpy every result is the bits it
+was."""
 
 from __future__ import annotations
 
@@ -26,6 +32,7 @@ from dm_env import specs
 
 from .. import plants
 from ..errors import DynmodelsError, InputError, ParameterError
+from ..namespace import array_namespace, is_number, stack
 from ..params import closest, resolve
 from ..plant import MujocoPlant
 
@@ -40,6 +47,130 @@ _BUILDING = contextvars.ContextVar("dynmodels_suite_task", default=None)
 
 def _choices(name: str, valid) -> str:
     return f"{closest(name, valid) if isinstance(name, str) else ''}; valid: {', '.join(valid)}"
+
+
+# dm_control.utils.rewards.tolerance's sigmoids: each s(d) of the distance d out of bounds in margins,
+# s(0) = 1 and s(1) = value_at_margin; those that reach 0 at d = 1 / scale may take value_at_margin = 0.
+SIGMOIDS = ("gaussian", "hyperbolic", "long_tail", "reciprocal", "cosine", "linear", "quadratic", "tanh_squared")
+_REACH_ZERO = ("cosine", "linear", "quadratic")
+
+
+def _sigmoid(xp, d, value, sigmoid: str):
+    """s(d) with s(0) = 1 and s(1) = ``value``: each curve's own form, its scale solved from s(1) = value."""
+    if sigmoid == "gaussian":  # exp(-(d s)^2 / 2)
+        return xp.exp(-0.5 * (d * math.sqrt(-2.0 * math.log(value))) ** 2)
+    if sigmoid == "hyperbolic":  # sech(d s)
+        return 1.0 / xp.cosh(d * math.acosh(1.0 / value))
+    if sigmoid == "long_tail":  # 1 / ((d s)^2 + 1)
+        return 1.0 / ((d * math.sqrt(1.0 / value - 1.0)) ** 2 + 1.0)
+    if sigmoid == "reciprocal":  # 1 / (|d| s + 1)
+        return 1.0 / (xp.abs(d) * (1.0 / value - 1.0) + 1.0)
+    if sigmoid == "tanh_squared":  # 1 - tanh(d s)^2
+        return 1.0 - xp.tanh(d * math.atanh(math.sqrt(1.0 - value))) ** 2
+    # the curves that reach 0 at |d s| = 1 and stay there
+    if sigmoid == "cosine":  # (1 + cos(pi d s)) / 2
+        ds = d * (math.acos(2.0 * value - 1.0) / math.pi)
+        inside = (1.0 + xp.cos(math.pi * ds)) / 2.0
+    elif sigmoid == "linear":  # 1 - d s
+        ds = d * (1.0 - value)
+        inside = 1.0 - ds
+    else:  # quadratic: 1 - (d s)^2
+        ds = d * math.sqrt(1.0 - value)
+        inside = 1.0 - ds**2
+    return xp.where(xp.abs(ds) < 1.0, inside, 0.0)
+
+
+def _check_tolerance(bounds, margin, sigmoid, value_at_margin) -> tuple[float, float]:
+    lower, upper = bounds
+    if all(is_number(b) for b in bounds) and lower > upper:
+        raise InputError(f"tolerance: bounds must be (lower, upper) with lower <= upper, got {bounds!r}")
+    if is_number(margin) and margin < 0:
+        raise InputError(f"tolerance: margin must be >= 0, got {margin!r}")
+    if sigmoid not in SIGMOIDS:
+        raise InputError(f"tolerance: unknown sigmoid {sigmoid!r}{_choices(sigmoid, SIGMOIDS)}")
+    reach_zero = sigmoid in _REACH_ZERO
+    if not (is_number(value_at_margin) and (0.0 <= value_at_margin if reach_zero else 0.0 < value_at_margin)
+            and value_at_margin < 1.0):
+        within = "[0, 1)" if reach_zero else "(0, 1)"
+        raise InputError(f"tolerance: value_at_margin must be a number in {within} for the {sigmoid} sigmoid, "
+                         f"got {value_at_margin!r}")
+    return lower, upper
+
+
+def array_tolerance(xp, x, bounds=(0.0, 0.0), margin=0.0, sigmoid="gaussian", value_at_margin=0.1):
+    """dm_control's ``rewards.tolerance`` in the array namespace ``xp`` (``jax.numpy``, or numpy), written
+    from its documented definition: 1 where ``bounds[0] <= x <= bounds[1]``; outside, 0 where
+    ``margin == 0``, else ``s(d)`` of the distance to the nearer bound in margins, ``d = (lower - x) /
+    margin`` below and ``(x - upper) / margin`` above, where the sigmoid ``s`` has ``s(0) = 1`` and
+    ``s(1) = value_at_margin`` (``SIGMOIDS``).
+
+    Parameters
+    ----------
+    xp : module
+        The array namespace (``dynmodels.namespace.array_namespace``).
+    x : array
+        Where to evaluate it.
+    bounds : (float, float), default (0, 0)
+        The inclusive target interval; either end may be infinite, both may be equal.
+    margin : float, default 0
+        The distance out of bounds at which the value is ``value_at_margin``; 0: a step to 0.
+    sigmoid : str, default "gaussian"
+        One of ``SIGMOIDS``.
+    value_at_margin : float, default 0.1
+        In (0, 1); 0 is also taken by the curves that reach it (cosine, linear, quadratic).
+
+    Returns
+    -------
+    array
+        Of ``x``'s shape, in [0, 1].
+
+    Raises
+    ------
+    InputError
+        ``lower > upper``, a negative margin, an unknown sigmoid or a value_at_margin out of range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dynmodels.suite import base
+    >>> float(base.array_tolerance(np, np.asarray(1.5), bounds=(0.0, 1.0), margin=0.5))
+    0.1
+    """
+    lower, upper = _check_tolerance(bounds, margin, sigmoid, value_at_margin)
+    inside = xp.logical_and(lower <= x, x <= upper)
+    if is_number(margin) and margin == 0:
+        return xp.where(inside, 1.0, 0.0)
+    d = xp.where(x < lower, lower - x, x - upper) / margin
+    return xp.where(inside, 1.0, _sigmoid(xp, d, value_at_margin, sigmoid))
+
+
+def tolerance(x, bounds=(0.0, 0.0), margin=0.0, sigmoid="gaussian", value_at_margin=0.1):
+    """A task's reward term, as dm_control's ``rewards.tolerance``: for numpy values (and numbers) that
+    function itself (the bits dm_control gives), for any other namespace's (a JAX array or tracer)
+    ``array_tolerance`` in it.
+
+    Parameters
+    ----------
+    x : float or array
+        Where to evaluate it.
+    bounds, margin, sigmoid, value_at_margin
+        As ``array_tolerance``.
+
+    Returns
+    -------
+    float or array
+        A float for a number or a 0-d numpy value, as dm_control returns it; else an array of ``x``'s shape.
+
+    Examples
+    --------
+    >>> from dynmodels.suite import base
+    >>> base.tolerance(0.5, bounds=(0.0, 1.0))
+    1.0
+    """
+    xp = array_namespace(x)
+    if xp is np:
+        return rewards.tolerance(x, bounds=bounds, margin=margin, sigmoid=sigmoid, value_at_margin=value_at_margin)
+    return array_tolerance(xp, x, bounds, margin, sigmoid, value_at_margin)
 
 
 def check_seconds(value, field: str, label: str, unlimited: bool = False) -> float:
@@ -581,6 +712,33 @@ class Task(base.Task):
         self.robustness, self.nominal, self.drawn = Robustness(), None, {}
         self._noise = None  # the observation noise of the current step, drawn in after_step
 
+    def drawing_from(self, random) -> Task:
+        """A shallow copy of the task whose draws (``self.random``) come from ``random``, an object with
+        numpy RandomState's ``uniform``, ``normal`` and ``choice`` (dynmodels.functional's jax.random
+        draws); the task itself is not changed.
+
+        Parameters
+        ----------
+        random : object
+            What the copy's ``random`` is.
+
+        Returns
+        -------
+        Task
+            The copy: its attributes are the task's, until a method of the copy assigns one.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from dynmodels import suite
+        >>> env = suite.load("pendulum", "swingup", task_kwargs={"random": 0})
+        >>> env.task.drawing_from(np.random.RandomState(1)).random is env.task.random
+        False
+        """
+        task = copy.copy(self)
+        task._random = random  # dm_control's Task keeps its RandomState there, behind a read-only property
+        return task
+
     def make_robust(self, physics, robustness: Robustness) -> None:
         """Randomise the plant's parameters every episode and add noise to observations and actions
         (``checked_task`` calls it with the ``randomize``, ``obs_noise`` and ``action_noise`` task arguments).
@@ -723,6 +881,9 @@ class Task(base.Task):
         >>> env.task.physical([0.5])                  # 20 N at +1
         array([10.])
         """
+        xp = array_namespace(action)
+        if xp is not np:  # a JAX action: dynmodels.functional checked its shape when it traced it
+            return xp.clip(action, -1.0, 1.0) * np.asarray(self.scale, dtype=float)
         return np.clip(self.checked_action(action), -1.0, 1.0) * np.asarray(self.scale, dtype=float)
 
     def before_step(self, action, physics):
@@ -773,6 +934,11 @@ class Task(base.Task):
         """
         u = self.exogenous(physics)
         inputs = physics.plant.inputs
+        xp = array_namespace(u, values)
+        if xp is not np:  # JAX arrays are immutable: the inputs built anew, in the plant's order
+            driven = dict(zip(self.actions, values))
+            physics.set_control(stack(xp, [driven[name] if name in driven else u[i] for i, name in enumerate(inputs)]))
+            return
         for name, value in zip(self.actions, values):
             u[inputs.index(name)] = value
         physics.set_control(u)
@@ -849,8 +1015,15 @@ class Task(base.Task):
         >>> dict(base.Task.observation(position=0.5, velocity=[1, 2]))
         {'position': array([0.5]), 'velocity': array([1., 2.])}
         """
-        return collections.OrderedDict((k, np.atleast_1d(np.asarray(v, dtype=float)).copy())
-                                       for k, v in items.items())
+        out = collections.OrderedDict()
+        for k, v in items.items():
+            xp = array_namespace(*v) if isinstance(v, (list, tuple)) else array_namespace(v)
+            if xp is np:
+                out[k] = np.atleast_1d(np.asarray(v, dtype=float)).copy()
+            else:  # a JAX value (dynmodels.functional): its float type is JAX's (float64 under x64)
+                a = stack(xp, v) if isinstance(v, (list, tuple)) else xp.asarray(v)
+                out[k] = xp.reshape(a, (1,)) if a.ndim == 0 else a
+        return out
 
 
 def environment(plant, physics_class, task, time_limit, control_timestep, environment_kwargs=None):
@@ -948,5 +1121,5 @@ class SetPoint(Task):
         return self.observation(state=physics.book_state(), target=self.target)
 
     def get_reward(self, physics):
-        return rewards.tolerance(self.measure(physics) - self.target, bounds=(-self.tolerance, self.tolerance),
-                                 margin=self.margin)
+        return tolerance(self.measure(physics) - self.target, bounds=(-self.tolerance, self.tolerance),
+                         margin=self.margin)

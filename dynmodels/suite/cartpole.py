@@ -3,10 +3,11 @@
 from collections.abc import Callable
 
 import numpy as np
-from dm_control.utils import containers, rewards
+from dm_control.utils import containers
 
 from .. import plants
 from ..errors import UnknownPlantError
+from ..namespace import array_namespace
 from . import base
 
 SUITE = containers.TaggedTasks()
@@ -46,10 +47,12 @@ class Balance(base.Task):
 
     def disturbance(self, time) -> float:
         """The push on the cart at ``time`` (N), its levels drawn as the episode reaches them."""
+        if not self.push > 0:  # no push: no draw (and no level index, which a traced time has not)
+            return 0.0
         k = int(time // self.push_hold)
-        while self.push > 0 and len(self.pushes) <= k:
+        while len(self.pushes) <= k:
             self.pushes.append(self.random.normal(0.0, self.push))
-        return self.pushes[k] if self.push > 0 else 0.0
+        return self.pushes[k]
 
     def set_inputs(self, physics, values):
         physics.set_control([values[0] + self.disturbance(physics.data.time)])
@@ -60,15 +63,18 @@ class Balance(base.Task):
 
     def observe(self, physics):
         th = physics.angle()
-        return self.observation(position=[physics.cart_position(), np.cos(th), np.sin(th)],
+        xp = array_namespace(th)  # numpy, or jax.numpy (dynmodels.functional)
+        return self.observation(position=[physics.cart_position(), xp.cos(th), xp.sin(th)],
                                 velocity=physics.velocities())
 
     def get_reward(self, physics):
         # Upright: 1 within 0.2 rad of the top, 0.1 at 1.2 rad. (Not (cos theta + 1) / 2: a stick that
         # falls and then swings freely over the top averages 1/2 of that, doing nothing.)
-        theta = np.arctan2(np.sin(physics.angle()), np.cos(physics.angle()))
-        upright = rewards.tolerance(theta, bounds=(-0.2, 0.2), margin=1.0)
-        centered = rewards.tolerance(physics.cart_position(), bounds=(-0.25, 0.25), margin=2.0)
+        th = physics.angle()
+        xp = array_namespace(th)
+        theta = xp.arctan2(xp.sin(th), xp.cos(th))
+        upright = base.tolerance(theta, bounds=(-0.2, 0.2), margin=1.0)
+        centered = base.tolerance(physics.cart_position(), bounds=(-0.25, 0.25), margin=2.0)
         return upright * (1 + centered) / 2
 
 

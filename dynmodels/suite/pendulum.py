@@ -3,10 +3,11 @@
 from collections.abc import Callable
 
 import numpy as np
-from dm_control.utils import containers, rewards
+from dm_control.utils import containers
 
 from .. import plants
 from ..errors import UnknownPlantError
+from ..namespace import array_namespace
 from . import base
 
 SUITE = containers.TaggedTasks()
@@ -37,10 +38,12 @@ class SwingUp(base.Task):
 
     def observe(self, physics):
         th = physics.angle()
-        return self.observation(orientation=[np.cos(th), np.sin(th)], velocity=physics.angular_velocity())
+        xp = array_namespace(th)  # numpy, or jax.numpy (dynmodels.functional)
+        return self.observation(orientation=[xp.cos(th), xp.sin(th)], velocity=physics.angular_velocity())
 
     def get_reward(self, physics):
-        return rewards.tolerance(-np.cos(physics.angle()), bounds=(np.cos(np.deg2rad(8)), 1.0), margin=0.0)
+        th = physics.angle()
+        return base.tolerance(-array_namespace(th).cos(th), bounds=(np.cos(np.deg2rad(8)), 1.0), margin=0.0)
 
 
 @SUITE.add("benchmarking")

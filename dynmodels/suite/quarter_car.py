@@ -1,10 +1,11 @@
 """dm_control domain: the quarter-car of Exercise 1.5, ride comfort over a random road."""
 
 import numpy as np
-from dm_control.utils import containers, rewards
+from dm_control.utils import containers
 
 from .. import plants
 from ..errors import UnknownPlantError
+from ..namespace import array_namespace, stack
 from . import base
 
 SUITE = containers.TaggedTasks()
@@ -21,7 +22,7 @@ class Physics(base.Physics):
     def body_acceleration(self):
         """z_s_ddot, the sprung mass's vertical acceleration under the inputs held now (Exercise 1.5's
         x2_dot = (-k_s x1 - b_s (x2 - x4) + F_a) / m_s)."""
-        return float(self.plant.f(self.data.time, self.book_state(), self.data.ctrl)[1])
+        return self.plant.f(self.data.time, self.book_state(), self.data.ctrl)[1]
 
 
 class RideComfort(base.Task):
@@ -52,17 +53,18 @@ class RideComfort(base.Task):
     def after_step(self, physics):
         # the exponentially weighted running mean square (time constant ``window``), sampled each step
         a2, dt = physics.body_acceleration() ** 2, physics.data.time - self.time
-        self.mean_square = a2 + (self.mean_square - a2) * np.exp(-dt / self.window)
+        self.mean_square = a2 + (self.mean_square - a2) * array_namespace(a2, dt).exp(-dt / self.window)
         self.time = physics.data.time
         super().after_step(physics)  # dm_control's: the reward's colours
 
     def exogenous(self, physics):
         amp, w, phase = self.road
-        return np.array([0.0, float(np.sum(amp * np.cos(w * physics.data.time + phase)))])
+        xp = array_namespace(amp, physics.data.time)  # numpy, or jax.numpy (dynmodels.functional)
+        return stack(xp, [0.0, xp.sum(amp * xp.cos(w * physics.data.time + phase))])
 
     def initial_state(self, physics):
         # a small random bounce: suspension and tyre deflected, both masses moving
-        x = self.random.uniform(-1, 1, 4) * [0.02, 0.1, 0.002, 0.1]
+        x = self.random.uniform(-1, 1, 4) * np.array([0.02, 0.1, 0.002, 0.1])
         # the running mean square starts at the bounce's own acceleration (F_a = 0 at a reset), before
         # dm_control's initialize_episode reads the reward
         at_rest = np.zeros(len(physics.plant.inputs))
@@ -70,12 +72,13 @@ class RideComfort(base.Task):
         return x
 
     def observe(self, physics):
-        return self.observation(state=physics.book_state(), discomfort=np.sqrt(self.mean_square))
+        return self.observation(state=physics.book_state(),
+                                discomfort=array_namespace(self.mean_square).sqrt(self.mean_square))
 
     def get_reward(self, physics):
-        comfort = rewards.tolerance(np.sqrt(self.mean_square), bounds=(0.0, self.comfortable),
-                                    margin=self.uncomfortable - self.comfortable)
-        travel = rewards.tolerance(physics.deflection(), bounds=(-self.travel, self.travel), margin=0.05)
+        comfort = base.tolerance(array_namespace(self.mean_square).sqrt(self.mean_square),
+                                 bounds=(0.0, self.comfortable), margin=self.uncomfortable - self.comfortable)
+        travel = base.tolerance(physics.deflection(), bounds=(-self.travel, self.travel), margin=0.05)
         return comfort * travel
 
 

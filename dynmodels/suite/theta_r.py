@@ -3,10 +3,11 @@
 from collections.abc import Callable
 
 import numpy as np
-from dm_control.utils import containers, rewards
+from dm_control.utils import containers
 
 from .. import plants
 from ..errors import UnknownPlantError
+from ..namespace import array_namespace, stack
 from . import base
 
 SUITE = containers.TaggedTasks()
@@ -15,7 +16,7 @@ SUITE = containers.TaggedTasks()
 class Physics(base.Physics):
     def load_position(self):
         """The load's (x, y) in the arm's vertical plane (MuJoCo's x, z)."""
-        return self.named.data.xpos["load"][[0, 2]].copy()
+        return self.named.data.xpos["load"][0::2].copy()  # a slice (x, z): JAX arrays take no list index
 
 
 class Reach(base.Task):
@@ -31,7 +32,8 @@ class Reach(base.Task):
 
     def start_episode(self, physics):
         r, th = self.random.uniform(0.5, 1.5), self.random.uniform(0.0, np.pi)
-        self.target = np.array([r * np.cos(th), r * np.sin(th)])
+        xp = array_namespace(r, th)  # numpy, or jax.numpy (dynmodels.functional)
+        self.target = stack(xp, [r * xp.cos(th), r * xp.sin(th)])
 
     def initial_state(self, physics):
         return [self.random.uniform(-np.pi / 2, np.pi / 2), 0.0, self.random.uniform(0.5, 1.5), 0.0]
@@ -40,8 +42,9 @@ class Reach(base.Task):
         return self.observation(state=physics.book_state(), load=physics.load_position(), target=self.target)
 
     def get_reward(self, physics):
-        distance = np.linalg.norm(physics.load_position() - self.target)
-        return rewards.tolerance(distance, bounds=(0.0, 0.05), margin=1.0)
+        offset = physics.load_position() - self.target
+        distance = array_namespace(offset).linalg.norm(offset)
+        return base.tolerance(distance, bounds=(0.0, 0.05), margin=1.0)
 
 
 @SUITE.add("benchmarking")

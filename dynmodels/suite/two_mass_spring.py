@@ -29,7 +29,7 @@ class Position(base.SetPoint):
 
     def initial_state(self, physics):
         # both carts within 10 cm of the origin, moving at most 1 cm/s
-        return self.random.uniform(-1, 1, 4) * [0.1, 0.01, 0.1, 0.01]
+        return self.random.uniform(-1, 1, 4) * np.array([0.1, 0.01, 0.1, 0.01])
 
     def measure(self, physics):
         return physics.far_cart()
