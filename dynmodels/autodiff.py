@@ -67,13 +67,15 @@ COMPILED_PER_PLANT = 32  # beyond it a plant's cache starts afresh
 
 
 def _compiled(plant, key: tuple, build):
-    """The jitted function ``build()`` of ``plant`` under ``key``, compiled (traced) at its first call."""
+    """The jitted function ``build(get_plant)`` of ``plant`` under ``key``, compiled (traced) at its first call.
+    ``get_plant`` is a weak reference: what is cached must not keep the plant (its key) alive; a call traces
+    only inside a function that holds the plant."""
     cache = _COMPILED.setdefault(plant, {})
     if key not in cache:
         if len(cache) >= COMPILED_PER_PLANT:
             cache.clear()
         jax, _ = _jax()
-        cache[key] = jax.jit(build())
+        cache[key] = jax.jit(build(weakref.ref(plant)))
     return cache[key]
 
 
@@ -236,18 +238,24 @@ def rhs(plant, model: str = "book"):
     ([1.0, 0.0], 1.198564)
     """
     _jax()
-    model = _model(plant, model)
-    m = len(plant.inputs)
+    return _rhs(lambda: plant, plant.name, _model(plant, model))
+
+
+def _rhs(get_plant, name: str, model: str):
+    """``rhs``'s function, of the plant ``get_plant()`` returns: the function itself for ``rhs`` (which holds
+    its plant), a weak reference for what is cached per plant (``_compiled``: JAX's tracing caches keep the
+    functions they trace, and these must not keep the plant alive)."""
 
     def f(t, x, u=None, params=None):
         require_float64()
         _, jnp = _jax()
+        plant = get_plant()
         x = jnp.asarray(x, dtype=jnp.float64)
-        u = jnp.zeros((m,) + x.shape[1:]) if u is None else jnp.asarray(u, dtype=jnp.float64)
+        u = jnp.zeros((len(plant.inputs),) + x.shape[1:]) if u is None else jnp.asarray(u, dtype=jnp.float64)
         return _with_params(plant, parameters(plant, params)).rhs(model)(t, x, u)
 
-    f.__name__ = f.__qualname__ = f"{plant.name}_{'f' if model == 'book' else 'f_truth'}"
-    f.__doc__ = f"{plant.name}'s {'f' if model == 'book' else 'f_truth'}(t, x, u, params=None) in JAX " \
+    f.__name__ = f.__qualname__ = f"{name}_{'f' if model == 'book' else 'f_truth'}"
+    f.__doc__ = f"{name}'s {'f' if model == 'book' else 'f_truth'}(t, x, u, params=None) in JAX " \
                 f"(dynmodels.autodiff.rhs)."
     return f
 
@@ -296,8 +304,8 @@ def jacobians(plant, x, u=None, model: str = "book", params=None) -> tuple[np.nd
     u = np.zeros(len(plant.inputs)) if u is None else state_vector(u, plant.inputs, "u", kind="inputs")
     model = _model(plant, model)
     values = parameters(plant, params)
-    def build():  # compiled once per plant and model (a few tenths of a second), then microseconds a call
-        f = rhs(plant, model)
+    def build(get_plant):  # compiled once per plant and model (a few tenths of a second), then microseconds a call
+        f = _rhs(get_plant, plant.name, model)
         return jax.jacfwd(lambda xx, uu, pp: f(0.0, xx, uu, pp), argnums=(0, 1))
 
     jac = _compiled(plant, ("jacobians", model), build)
@@ -322,10 +330,10 @@ def _run(plant, x0, t_final, u, dt, t0):
     return x0, t, held.array
 
 
-def _solver(plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: bool):
-    """run(x0, params) -> (states (N+1, n), whether diffrax succeeded on each step (N,)): ``model``'s f integrated
-    by Dopri8 at
-    rtol = atol = 1e-12 from sample to sample of the grid t, U[k] held over [t[k], t[k+1]].
+def _solver(get_plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: bool):
+    """run(x0, params) -> (states (N+1, n), whether diffrax succeeded on each step (N,)): the plant's (that of
+    ``get_plant()`` when run is traced) ``model`` f integrated by Dopri8 at rtol = atol = 1e-12 from sample to
+    sample of the grid t, U[k] held over [t[k], t[k+1]].
 
     One solve a step of the grid (a ``jax.lax.scan`` over the steps), each started afresh at the sample, as
     ``Plant.reference`` restarts its solve_ivp where the input changes: no step straddles a change of the
@@ -334,14 +342,15 @@ def _solver(plant, t: np.ndarray, U: np.ndarray, model: str, mode: str, throw: b
     also compiles faster than one solve landing on every sample (``step_ts``, ``jump_ts``)."""
     jax, jnp = _jax()
     diffrax = _diffrax()
-    f = rhs(plant, model)
-    n = len(plant.states)
     controller = diffrax.PIDController(rtol=RTOL, atol=ATOL)
     adjoint = diffrax.ForwardMode() if mode == "forward" else diffrax.RecursiveCheckpointAdjoint()
-    solver, term = diffrax.Dopri8(), diffrax.ODETerm(lambda s, y, args: f(s, y, args[0], args[1]))
+    solver = diffrax.Dopri8()
 
     def run(x0, params=None):
         require_float64()
+        plant = get_plant()
+        f, n = _rhs(get_plant, plant.name, model), len(plant.states)
+        term = diffrax.ODETerm(lambda s, y, args: f(s, y, args[0], args[1]))
         x0 = jnp.asarray(x0, dtype=jnp.float64)
         if x0.shape != (n,):
             raise InputError(f"x0 must have shape ({n},) for the states {plant.states}, got shape {x0.shape}")
@@ -423,7 +432,7 @@ def trajectory_function(plant, t_final=None, u=None, dt=None, *, t0: float = 0.0
     _diffrax()
     model, mode = _model(plant, model), _mode(mode)
     _, t, U = _run(plant, None, t_final, u, dt, t0)
-    solve = _solver(plant, t, U, model, mode, throw=True)
+    solve = _solver(lambda: plant, t, U, model, mode, throw=True)  # the function holds its plant
 
     def run(x0, params=None):
         return solve(x0, params)[0]
@@ -488,7 +497,7 @@ def reference(plant, x0=None, t_final=None, u=None, dt=None, *, t0: float = 0.0,
     x0, t, U = _run(plant, x0, t_final, u, dt, t0)
     values = parameters(plant, params)
     solve = _compiled(plant, ("solve", model, t.tobytes(), U.shape, U.tobytes()),
-                      lambda: _solver(plant, t, U, model, "forward", throw=False))
+                      lambda get_plant: _solver(get_plant, t, U, model, "forward", throw=False))
     _, jnp = _jax()
     with float64():
         ys, ok = solve(jnp.asarray(x0), {k: jnp.asarray(v, dtype=jnp.float64) for k, v in values.items()})
@@ -563,8 +572,8 @@ def trajectory_gradients(plant, x0=None, t_final=None, u=None, dt=None, *, t0: f
     x0, t, U = _run(plant, x0, t_final, u, dt, t0)
     values = parameters(plant, params)
 
-    def build():
-        solve = _solver(plant, t, U, model, mode, throw=False)
+    def build(get_plant):
+        solve = _solver(get_plant, t, U, model, mode, throw=False)
 
         def outputs(z0, p):
             ys, ok = solve(z0, p)

@@ -3,19 +3,20 @@ with, on every plant of the registry (its book model, and its truth model where 
 
 - the JAX right-hand side against numpy's ``f`` (``f_truth``) at 10^4 random states of the cross-check's
   boxes, columns (n, B) and single states (n,) under ``jax.vmap``: within 1e-14 of the largest |f_i| over
-  the sample, for each component i (XLA contracts a * b + c into one fused multiply-add and may round a
-  division through a reciprocal, so the bits may differ; 1e-14 is some 50 roundings);
+  the sample, for each component i (XLA may fuse a * b + c into one rounding and reorder a sum, so the bits
+  differ in some states even where f is plain arithmetic; 1e-14 is some 50 roundings);
 - ``linearize(method="exact")`` against today's central differences, to the differences' own error;
 - the diffrax reference against ``Plant.reference`` (DOP853, the closed form or the exact hold), and its
-  gradients against central finite differences: with respect to x0 of ``Plant.reference`` itself (a batch
-  of 2 n runs), with respect to each parameter of the diffrax trajectory (it takes any parameter value, a
-  whole-number one between whole numbers too, and its compiled solve is reused: no recompilation).
+  gradients against central finite differences of ``Plant.reference``: with respect to x0 one batch of
+  2 n + 1 runs, with respect to each parameter a plant a side (a whole-number parameter, which a plant
+  refuses between whole numbers, by differences of the diffrax trajectory, ``_differenced``).
 
 Measured on the 2-core machine with diffrax 0.7.2 and jax 0.10.2 (the worst plant of each): the right-hand
-sides 3.4e-16 of the component's scale; exact against central Jacobians 4.4e-10 of the largest entry; the
-trajectories 2.4e-10 of max |x|; gradients 2.3e-9 (x0) and 5.7e-8 (parameters) relative. The whole file,
-about a minute and a half, is dominated by XLA compiling one forward-mode solve per plant and model (3 to 6 s
-each).
+sides 4.2e-16 of the component's scale (the cart-pole); exact against central Jacobians 1.1e-9 of the
+largest entry (the cart-pole); the trajectories 1.1e-11 of max |x| (Lotka-Volterra); gradients 4.9e-9 (x0)
+and 5.1e-8 (parameters: h1_max) relative (the cascaded tanks). The whole file takes 2 to 2.5 minutes on the
+loaded machine (140 s of CPU), most of it XLA compiling one forward-mode solve per plant and model (3 to 6 s
+each) and the reverse-mode one (13 s).
 """
 
 import functools
@@ -163,7 +164,7 @@ def _at_an_end(p, name):
     whole number ("count") is differenced between whole numbers: f is smooth in it."""
     (param,) = [q for q in p.parameters if q.name == name]
     v = p.params[name]
-    below = v - FD_STEP * max(abs(v), 1.0)
+    below = v - (FD_STEP * abs(v) if v else FD_STEP)  # the differences' lower side
     return below < 1 if param.range == "count" else not RANGES[param.range][0](below)
 
 
@@ -228,6 +229,18 @@ def test_reverse_mode_gives_the_forward_modes_gradients():
     np.testing.assert_allclose(reverse.d_x0, forward.d_x0, rtol=0, atol=1e-13 * np.abs(forward.d_x0).max())
     for k, d in forward.d_params.items():
         np.testing.assert_allclose(reverse.d_params[k], d, rtol=0, atol=1e-13 * np.abs(d).max(), err_msg=k)
+
+
+def test_what_is_compiled_for_a_plant_does_not_keep_it_alive():
+    import gc
+    import weakref
+
+    p = dynmodels.load("pendulum")
+    p.linearize([0.1, 0.0], method="exact")
+    alive = weakref.ref(p)
+    del p
+    gc.collect()
+    assert alive() is None
 
 
 def test_bad_input_is_refused_before_any_work():
