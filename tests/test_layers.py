@@ -34,7 +34,7 @@ LAYERS = [
     ["dynmodels.suite.*"],
     ["dynmodels.suite"],
     ["dynmodels.baselines"],
-    ["dynmodels.gym", "dynmodels.sweeps", "dynmodels.docs", "dynmodels.identify"],
+    ["dynmodels.gym", "dynmodels.sweeps", "dynmodels.docs", "dynmodels.identify", "dynmodels.functional"],
     ["dynmodels.gallery"],
     ["dynmodels.tour"],
     ["dynmodels.cli", "dynmodels.__main__"],
