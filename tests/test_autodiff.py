@@ -14,9 +14,9 @@ with, on every plant of the registry (its book model, and its truth model where 
 Measured on the 2-core machine with diffrax 0.7.2 and jax 0.10.2 (the worst plant of each): the right-hand
 sides 4.2e-16 of the component's scale (the cart-pole); exact against central Jacobians 1.1e-9 of the
 largest entry (the cart-pole); the trajectories 1.1e-11 of max |x| (Lotka-Volterra); gradients 4.9e-9 (x0)
-and 5.1e-8 (parameters: h1_max) relative (the cascaded tanks). The whole file takes 2 to 2.5 minutes on the
-loaded machine (140 s of CPU), most of it XLA compiling one forward-mode solve per plant and model (3 to 6 s
-each) and the reverse-mode one (13 s).
+and 5.1e-8 (parameters: h1_max) relative (the cascaded tanks). The file takes about two minutes on the
+loaded machine, most of it XLA compiling one forward-mode solve per plant and model (3 to 6 s each); the
+reverse-mode test (13 s more of compiling) is with the soak tests.
 """
 
 import functools
@@ -218,6 +218,7 @@ def test_reference_is_the_gradients_run_as_a_trajectory():
     np.testing.assert_allclose(g.d_params["a"][:, 0], (run.t - run.t[0]) * exact, rtol=1e-10, atol=1e-15)
 
 
+@pytest.mark.soak  # XLA compiles the reverse-mode solve in about 13 s: with the long tests, which CI runs
 def test_reverse_mode_gives_the_forward_modes_gradients():
     """mode="reverse" (jax.jacrev through diffrax's RecursiveCheckpointAdjoint) on a short run: the same
     derivatives as forward mode, to rounding (measured 4e-15 on three plants over 50 steps)."""
