@@ -3,7 +3,9 @@
 The fenced ```python blocks of one page run in order in one fresh namespace (a page is a declared
 sequence: a later block may use an earlier block's names), in a temporary working directory, in a
 subprocess of its own so that no page sees another's imports or state. A block that is not meant to
-run says so on the line before its fence: ``<!-- no-run: the reason -->``; the reason is required.
+run says so on the line before its fence: ``<!-- no-run: the reason -->``; the reason is required. A page
+whose blocks need an optional extra names its module once, ``<!-- requires: jax -->``: without it the page
+is skipped, saying so (CI installs every extra, so there it runs).
 """
 
 import re
@@ -18,6 +20,7 @@ PAGES = sorted([ROOT / "README.md", ROOT / "CONTRIBUTING.md", *(ROOT / "docs").r
 FENCE = re.compile(r"^(?P<indent>[ \t]*)```(?P<lang>[\w+-]*)[^\n]*\n(?P<body>.*?)^(?P=indent)```[ \t]*$",
                    re.MULTILINE | re.DOTALL)
 NO_RUN = re.compile(r"<!--\s*no-run:\s*(?P<why>\S.*?)\s*-->\s*$")
+REQUIRES = re.compile(r"<!--\s*requires:\s*(?P<module>[\w.]+)\s*-->")
 
 
 def blocks(text: str) -> list[tuple[int, str, str | None]]:
@@ -51,6 +54,9 @@ def test_the_readme_has_a_quickstart_that_runs():
 @pytest.mark.parametrize("page", _pages_with_blocks(), ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_python_block_runs(page, tmp_path):
     """The page's runnable blocks, in order, in one namespace; a failure names the page and the line."""
+    for module in REQUIRES.findall(page.read_text()):
+        pytest.importorskip(module, reason=f"{page.relative_to(ROOT)} needs {module}, an optional extra that is "
+                                           f"not installed here")
     parts = []
     for line, code, why in blocks(page.read_text()):
         if why is None:
