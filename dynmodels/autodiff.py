@@ -304,6 +304,7 @@ def jacobians(plant, x, u=None, model: str = "book", params=None) -> tuple[np.nd
     u = np.zeros(len(plant.inputs)) if u is None else state_vector(u, plant.inputs, "u", kind="inputs")
     model = _model(plant, model)
     values = parameters(plant, params)
+
     def build(get_plant):  # compiled once per plant and model (a few tenths of a second), then microseconds a call
         f = _rhs(get_plant, plant.name, model)
         return jax.jacfwd(lambda xx, uu, pp: f(0.0, xx, uu, pp), argnums=(0, 1))
@@ -443,12 +444,18 @@ def trajectory_function(plant, t_final=None, u=None, dt=None, *, t0: float = 0.0
 
 def _failure(plant, t, ok, ys) -> None:
     """SimulationError at the first step of the grid where the solver failed (its step budget: stiff, or
-    blowing up) or a state is not finite, with the time and state at the step's start."""
-    ok = np.asarray(ok, dtype=bool) & np.isfinite(ys[1:]).all(axis=1)
-    if ok.all():
+    blowing up) or took a state beyond the plant's state limit (or not finite), as ``Plant.reference``
+    refuses one, with the time and state at the step's start."""
+    solved = np.asarray(ok, dtype=bool)
+    limit = float(plant.state_limit)
+    with np.errstate(invalid="ignore"):
+        within = (np.abs(ys[1:]) <= limit).all(axis=1)  # False for a NaN too
+    good = solved & within
+    if good.all():
         return
-    k = int(np.argmin(ok))
-    why = ("its state is not finite" if np.isfinite(ys[k]).all() and not np.isfinite(ys[k + 1]).all() else
+    k = int(np.argmin(good))
+    why = (f"it took the state beyond the state limit {limit:.3g} ({type(plant).__name__}.state_limit), or to a "
+           f"value that is not finite: the run is blowing up" if not within[k] else
            f"it needed more than {MAX_STEPS} steps (dynmodels.autodiff.MAX_STEPS): stiff or blowing up")
     raise SimulationError(f"{plant.name}: {INTEGRATOR} (rtol = atol = {RTOL:g}) failed in the step from t = "
                           f"{t[k]:.6g} s to {t[k + 1]:.6g} s: {why}", float(t[k]), ys[k].copy())

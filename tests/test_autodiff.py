@@ -33,7 +33,7 @@ pytest.importorskip("diffrax", reason="dynmodels.autodiff's reference needs diff
 import dynmodels  # noqa: E402
 from dynmodels import autodiff  # noqa: E402
 from dynmodels.checkspec import CheckSpec, spec  # noqa: E402
-from dynmodels.errors import DynmodelsError, InputError, ParameterError  # noqa: E402
+from dynmodels.errors import DynmodelsError, InputError, ParameterError, SimulationError  # noqa: E402
 from dynmodels.params import RANGES  # noqa: E402
 
 CASES = [(name, model) for name in dynmodels.names() for model in ("book", "truth")
@@ -242,6 +242,15 @@ def test_what_is_compiled_for_a_plant_does_not_keep_it_alive():
     del p
     gc.collect()
     assert alive() is None
+
+
+def test_a_run_beyond_the_state_limit_raises_naming_the_step():
+    """x_dot = a x with a = 800 passes the state limit 1e150 at t = 0.43 s (e^(800 t) x0, x0 = 1): the solve
+    compiled for the other tests, at another parameter value."""
+    p = plant("first_order")
+    args = run_args(p)
+    with pytest.raises(SimulationError, match=r"from t = 0\.42 s to 0\.44 s: .*beyond the state limit 1e\+150"):
+        autodiff.trajectory_gradients(p, **args, params={"a": 800.0})
 
 
 def test_bad_input_is_refused_before_any_work():
