@@ -16,6 +16,14 @@ def test_friction_constraint_is_saturated_in_every_sliding_sample():
         sim.set_state(plant, d, x, u)
         mujoco.mj_forward(plant.model, d)
         assert d.nefc == 1
+        # The constraint's state at the solved qacc, from MuJoCo itself (mj_constraintUpdate): with the warm
+        # start off (mjcf/cartpole.xml) mujoco 4.2's mj_forward leaves efc_state unwritten; the force it
+        # computes there must be the solver's own, bit for bit.
+        force = d.efc_force.copy()
+        jar = np.zeros((1, 1))
+        mujoco.mj_mulJacVec(plant.model, d, jar[:, 0], d.qacc)
+        mujoco.mj_constraintUpdate(plant.model, d, jar - d.efc_aref[:, None], np.zeros((1, 1)))
+        assert np.array_equal(d.efc_force, force)
         # LINEARNEG/LINEARPOS: the force sits at -+mu_c, the book's mu_c sign(x_dot)
         assert int(d.efc_state[0]) in (int(mujoco.mjtConstraintState.mjCNSTRSTATE_LINEARNEG),
                                        int(mujoco.mjtConstraintState.mjCNSTRSTATE_LINEARPOS))
