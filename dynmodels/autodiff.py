@@ -53,6 +53,7 @@ from .reference import ATOL, MAX_EVALUATIONS, RTOL
 from .trajectory import Trajectory
 
 EXTRA = "pip install dynmodels[jax]"
+REQUIRES = ("jax", "diffrax")  # the extra's modules the examples import (tests/test_doc_examples.py)
 INTEGRATOR = "diffrax Dopri8"
 # Dopri8 evaluates f 13 times a step (14 stages, the first the last step's): the reference's budget of
 # evaluations (dynmodels.reference.MAX_EVALUATIONS) as steps, for the solve of one step of the grid.
