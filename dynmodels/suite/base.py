@@ -133,14 +133,15 @@ def array_tolerance(xp, x, bounds=(0.0, 0.0), margin=0.0, sigmoid="gaussian", va
     --------
     >>> import numpy as np
     >>> from dynmodels.suite import base
-    >>> float(base.array_tolerance(np, np.asarray(1.5), bounds=(0.0, 1.0), margin=0.5))
+    >>> round(float(base.array_tolerance(np, np.asarray(1.5), bounds=(0.0, 1.0), margin=0.5)), 12)  # one margin out
     0.1
     """
     lower, upper = _check_tolerance(bounds, margin, sigmoid, value_at_margin)
     inside = xp.logical_and(lower <= x, x <= upper)
     if is_number(margin) and margin == 0:
         return xp.where(inside, 1.0, 0.0)
-    d = xp.where(x < lower, lower - x, x - upper) / margin
+    # the distance out of bounds, 0 inside (where the sigmoid is not used: no inf - inf from an open end)
+    d = xp.where(x < lower, lower - x, xp.where(x > upper, x - upper, 0.0)) / margin
     return xp.where(inside, 1.0, _sigmoid(xp, d, value_at_margin, sigmoid))
 
 
