@@ -61,6 +61,7 @@ from .errors import DynmodelsError, InputError
 from .suite import base
 
 EXTRA = 'pip install "dynmodels[jax]"'
+REQUIRES = ("jax", "mujoco.mjx")  # the extra's modules the examples import (tests/test_doc_examples.py)
 # The task and environment arguments the functional environment mirrors; every other one is taken only at
 # its default (a no-op), and refused otherwise.
 TASK_KWARGS = ("time_limit", "preset", "params")
