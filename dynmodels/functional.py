@@ -58,6 +58,7 @@ from dm_control.suite import base as dm_base
 from . import mjx as dmjx
 from . import plants, suite
 from .errors import DynmodelsError, InputError
+from .namespace import array_namespace
 from .suite import base
 
 EXTRA = 'pip install "dynmodels[jax]"'
@@ -603,9 +604,10 @@ class Env:
 
         Returns
         -------
-        jax.Array
-            (n,), or (B, n) for a batch of states.
+        array
+            (n,), or (B, n) for a batch of states: numpy for a State of numpy arrays (one brought back
+            from JAX with ``jax.tree.map(numpy.asarray, state)``), else a JAX array.
         """
-        jnp = self.jnp
         d = state.data
-        return jnp.concatenate([d.qpos, d.qvel, d.act], axis=-1) @ jnp.asarray(self.from_mujoco).T
+        xp = array_namespace(d.qpos, d.qvel, d.act)
+        return xp.concatenate([d.qpos, d.qvel, d.act], axis=-1) @ self.from_mujoco.T
