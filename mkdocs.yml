@@ -91,7 +91,7 @@ nav:
   - Rendering and the gallery: rendering.md
   - Batches and sweeps: sweeps.md
   - Identification: identification.md
-  - JAX and gradients: jax.md
+  - JAX, MJX and functional environments: jax.md
   - Reliability and errors:
       - reliability.md
       - errors.md

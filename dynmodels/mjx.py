@@ -25,7 +25,8 @@ from .errors import DynmodelsError
 
 EXTRA = 'pip install "dynmodels[jax]"'
 _compiled: dict = {}  # name -> the jitted batch runner, built at first use
-_models: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # MjModel -> its mjx.Model (float64)
+# MjModel -> (its mjx.Model in float64, a fresh mjx.Data of it with step's dtypes): made once a model
+_models: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 class MjxError(DynmodelsError, ValueError):
@@ -113,19 +114,25 @@ def put_model(plant, m=None):
     DynmodelsError
         JAX or mujoco-mjx is not installed.
     """
+    return _prepared(plant, m)[0]
+
+
+def _prepared(plant, m=None):
+    """(mx, d0) of ``m`` (default ``plant.model``): ``put_model``'s and ``make_data``'s, made once a model
+    (``make_data`` traces ``mjx.step``: 0.1 to 3 s)."""
     check_plant(plant)
     jax, _, mjx = modules()
     m = plant.model if m is None else m
-    mx = _models.get(m)
-    if mx is None:
+    made = _models.get(m)
+    if made is None:
         with jax.enable_x64(True):
             try:
                 mx = mjx.put_model(m, impl="jax")
             except NotImplementedError as err:
                 raise MjxError(f"{plant.name}: engine='mjx' cannot run its model: MJX does not implement "
                                f"{err}; use engine='c'") from None
-        _models[m] = mx
-    return mx
+            made = _models[m] = (mx, make_data(mx))
+    return made
 
 
 def make_data(mx):
@@ -194,9 +201,8 @@ def rollout(plant, m, qpos0, qvel0, act0, controls, t) -> tuple[np.ndarray, np.n
         qpos (B, N, nq), qvel (B, N, nv), act (B, N, na) after steps 1..N, float64.
     """
     jax, jnp, _ = modules()
-    mx = put_model(plant, m)
+    mx, d0 = _prepared(plant, m)
     with jax.enable_x64(True):
-        d0 = make_data(mx)
         last = jnp.asarray(float(t[-1] - t[-2]))
         out = _runner()(mx, last, d0, jnp.asarray(float(t[0])), jnp.asarray(qpos0), jnp.asarray(qvel0),
                         jnp.asarray(act0), jnp.asarray(controls, dtype=jnp.float64))
