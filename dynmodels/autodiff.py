@@ -523,8 +523,8 @@ class TrajectoryGradients:
     """A run of the differentiable reference and its derivatives (``trajectory_gradients``).
 
     ``t`` (N+1,) the sample times, ``x`` (N+1, n) the states, ``d_x0`` (N+1, n, n) with
-    d_x0[k, i, j] = d x[k, i] / d x0[j], and ``d_params`` {name: (N+1, n)} with
-    d_params[name][k, i] = d x[k, i] / d name, for every parameter of the plant."""
+    ``d_x0[k, i, j] = d x[k, i] / d x0[j]``, and ``d_params`` {name: (N+1, n)} with
+    ``d_params[name][k, i] = d x[k, i] / d name``, for every parameter of the plant."""
 
     t: np.ndarray
     x: np.ndarray
