@@ -74,9 +74,10 @@ install-check: $(DEV_STAMP)
 	build/install-check/bin/python -c "import importlib.util as u, sys; extra = [m for m in ('ray', 'playwright', \
 	  'hypothesis', 'ruff', 'pytest', 'mkdocs', 'jax', 'mujoco.mjx') if u.find_spec(m)]; \
 	  sys.exit(f'the runtime pulled {extra}' if extra else 0)"
-	# every module imports without the extras (those import Ray and JAX where they are used)
-	cd build && install-check/bin/python -c "import importlib, pkgutil, dynmodels; [importlib.import_module(m.name) \
-	  for m in pkgutil.walk_packages(dynmodels.__path__, 'dynmodels.') if m.name != 'dynmodels.__main__']"
+	# every Python module imports without the extras (those import Ray and JAX where they are used)
+	cd build && install-check/bin/python -c "import importlib, importlib.util as u, pkgutil, dynmodels; \
+	  [importlib.import_module(m.name) for m in pkgutil.walk_packages(dynmodels.__path__, 'dynmodels.') \
+	  if m.name != 'dynmodels.__main__' and u.find_spec(m.name).origin.endswith('.py')]"
 	du -sh build/install-check
 
 clean:
