@@ -61,7 +61,7 @@ from .errors import DynmodelsError, InputError
 from .namespace import array_namespace
 from .suite import base
 
-EXTRA = 'pip install "dynmodels[jax]"'
+EXTRA = dmjx.EXTRA
 REQUIRES = ("jax", "mujoco.mjx")  # the extra's modules the examples import (tests/test_doc_examples.py)
 # The task and environment arguments the functional environment mirrors; every other one is taken only at
 # its default (a no-op), and refused otherwise.
@@ -390,7 +390,8 @@ class Env:
                                 f"dynmodels.suite.load({domain!r}, {task!r})")
         jax, _, _ = _modules()
         with jax.ensure_compile_time_eval():  # concrete arrays, made once, outside any trace
-            self._model = dmjx.put_model(self.plant)  # MjxError: a plugin plant, a feature MJX lacks
+            # MjxError: a plugin plant, a feature MJX lacks; the data kept with the model by dynmodels.mjx
+            self._model, self._data0 = dmjx.prepared(self.plant)
         self._template = copy.copy(reference.task)  # the task whose copies each reset and step run
         if type(self._template).get_termination is not dm_base.Task.get_termination:
             raise DynmodelsError(f"functional {self.label}: the task has its own termination "
@@ -413,9 +414,6 @@ class Env:
         self.observation_size = collections.OrderedDict((k, s.shape) for k, s in self.observation_spec.items())
         self.action_spec = reference.action_spec()
         self.action_size = int(self.action_spec.shape[0])
-        self._data0 = None
-        with jax.enable_x64(True):
-            self.data0  # noqa: B018 (made here, outside any trace, so that every reset's trace reuses it)
 
     def __repr__(self) -> str:
         return f"functional.Env({self.label!r}, n_sub_steps={self.n_sub_steps}, episode_length={self.episode_length})"
@@ -454,15 +452,9 @@ class Env:
 
     @property
     def data0(self):
-        """A fresh mjx.Data of the model (dm_control's reset: time 0, inputs 0); kept where it was made
-        outside a trace (``make_data`` traces a step to learn its dtypes: seconds)."""
-        if self._data0 is not None:
-            return self._data0
-        jax, _, _ = _modules()
-        data = dmjx.make_data(self._model)
-        if not any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree.leaves(data)):
-            self._data0 = data
-        return data
+        """A fresh mjx.Data of the model (dm_control's reset: time 0, inputs 0), made once with the model
+        (``dynmodels.mjx.prepared``), outside any trace, so that every reset's trace reuses it."""
+        return self._data0
 
     def kinematics(self, data):
         return _modules()[2].kinematics(self.model, data)

@@ -114,12 +114,31 @@ def put_model(plant, m=None):
     DynmodelsError
         JAX or mujoco-mjx is not installed.
     """
-    return _prepared(plant, m)[0]
+    return prepared(plant, m)[0]
 
 
-def _prepared(plant, m=None):
-    """(mx, d0) of ``m`` (default ``plant.model``): ``put_model``'s and ``make_data``'s, made once a model
-    (``make_data`` traces ``mjx.step``: 0.1 to 3 s)."""
+def prepared(plant, m=None):
+    """(mx, d0) of ``m`` (default ``plant.model``): its ``mujoco.mjx.Model`` in float64 (``put_model``) and a
+    fresh ``mjx.Data`` of it (``make_data``), made once a model and kept (``make_data`` traces
+    ``mjx.step``: 0.1 to 3 s); d0 is concrete where it was first made outside a trace.
+
+    Parameters
+    ----------
+    plant : dynmodels.MujocoPlant
+        A plugin-free MuJoCo plant (``check_plant``).
+    m : mujoco.MjModel, optional
+        The model; default ``plant.model``.
+
+    Returns
+    -------
+    tuple
+        (mujoco.mjx.Model, mujoco.mjx.Data).
+
+    Raises
+    ------
+    MjxError, DynmodelsError
+        As ``put_model``.
+    """
     check_plant(plant)
     jax, _, mjx = modules()
     m = plant.model if m is None else m
@@ -201,7 +220,7 @@ def rollout(plant, m, qpos0, qvel0, act0, controls, t) -> tuple[np.ndarray, np.n
         qpos (B, N, nq), qvel (B, N, nv), act (B, N, na) after steps 1..N, float64.
     """
     jax, jnp, _ = modules()
-    mx, d0 = _prepared(plant, m)
+    mx, d0 = prepared(plant, m)
     with jax.enable_x64(True):
         last = jnp.asarray(float(t[-1] - t[-2]))
         out = _runner()(mx, last, d0, jnp.asarray(float(t[0])), jnp.asarray(qpos0), jnp.asarray(qvel0),
